@@ -1,0 +1,41 @@
+"""Typed exceptions raised by tamp_mj."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class TampError(Exception):
+    """Base class of every error tamp_mj raises on purpose."""
+
+
+class InstanceError(TampError):
+    """A domain or instance file that is malformed or describes an impossible world."""
+
+    def __init__(self, path: str | Path, field: str, reason: str) -> None:
+        self.path = Path(path)
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{self.path}: {field}: {reason}")
+
+
+class StateError(TampError):
+    """A set of fluent values that is no valid symbolic state."""
+
+
+class PreconditionError(TampError):
+    """An action whose preconditions do not hold in the state it is applied to."""
+
+    def __init__(self, step: int, action: str, reason: str) -> None:
+        self.step = step
+        self.action = action
+        self.reason = reason
+        super().__init__(f"step {step}: {action}: {reason}")
+
+
+class PlanningError(TampError):
+    """A planner that cannot produce a plan for the problem it was given."""
+
+
+class PhysicsError(TampError):
+    """A physics simulation that became unstable or left the modelled world."""

@@ -1,0 +1,100 @@
+"""pyRDDLGym's simulator of a can_storage problem, stepping symbolic states."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import pyRDDLGym
+from pyRDDLGym.core.env import RDDLEnv
+
+from tamp_mj.actions import CONDITIONS, boolean_parts, describe, split
+from tamp_mj.errors import PreconditionError
+from tamp_mj.problem import Problem
+from tamp_mj.symbolic_state import SymbolicState
+
+
+@dataclass(frozen=True)
+class Transition:
+    """What one step did: the next state, its reward, and every fluent the domain computed."""
+
+    state: SymbolicState
+    reward: float
+    goal_reached: bool
+    applied: bool
+    fluents: Mapping[str, np.ndarray]
+
+
+class Simulator:
+    """Steps a problem's exact RDDL dynamics in pyRDDLGym, from any symbolic state."""
+
+    def __init__(self, problem: Problem, seed: int = 0) -> None:
+        self.problem = problem
+        self.env: RDDLEnv = pyRDDLGym.make(str(problem.domain_path), str(problem.instance_path))
+        self.steps = 0
+        self.reset(seed)
+
+    def reset(self, seed: int | None = None) -> SymbolicState:
+        """Returns to the instance's initial state; a seed restarts the noise."""
+        self.env.reset(seed=seed)
+        self.steps = 0
+        return self.state
+
+    @property
+    def state(self) -> SymbolicState:
+        """The current symbolic state."""
+        return SymbolicState.from_fluents(self.env.sampler.subs, self.problem.shelves, self.problem.cans)
+
+    def set_state(self, state: SymbolicState) -> None:
+        """Makes `state` the current state, for replanning from where physics is."""
+        self.env.sampler.subs.update(state.to_fluents(self.problem.shelves, self.problem.cans))
+        self.env.done = False
+
+    def step(self, action: Mapping[str, bool | float], strict: bool = False) -> Transition:
+        """Applies one step. With `strict`, an action that would do nothing raises and changes nothing."""
+        sampler = self.env.sampler
+        saved = (copy.deepcopy(sampler.subs), self.env.done, self.env.timestep, sampler.rng.bit_generator.state)
+        self.env.done = False
+        try:
+            _, reward, terminated, _, _ = self.env.step(dict(action))
+        except Exception as error:
+            self._restore(saved)
+            raise PreconditionError(self.steps, describe(action), f"pyRDDLGym rejected the action: {error}") from error
+        fluents = {name: np.copy(value) for name, value in sampler.subs.items()}
+        applied = _applied(action, fluents, self.env.model)
+        if strict and applied is not True:
+            self._restore(saved)
+            raise PreconditionError(self.steps, describe(action), applied)
+        self.steps += 1
+        return Transition(self.state, float(reward), bool(terminated), applied is True, fluents)
+
+    def _restore(self, saved: tuple) -> None:
+        subs, done, timestep, rng_state = saved
+        self.env.sampler.subs.clear()
+        self.env.sampler.subs.update(subs)
+        self.env.done, self.env.timestep = done, timestep
+        self.env.sampler.rng.bit_generator.state = rng_state
+
+
+def _applied(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model) -> bool | str:
+    """True if the step took effect, else the reason it did not, naming the domain's fluent."""
+    booleans = boolean_parts(action)
+    if len(booleans) > 1:
+        return f"{len(booleans)} boolean actions at once ({', '.join(booleans)}): the domain makes that a no-op"
+    if booleans:
+        lifted, objects = split(booleans[0])
+        condition = CONDITIONS[lifted]
+        value = np.asarray(fluents[condition])
+        if objects:
+            value = value[tuple(model.object_indices(objects))]
+        if not bool(value):
+            args = f"({', '.join(objects)})" if objects else ""
+            return f"{condition}{args} is false"
+        return True
+    for axis in ("x", "y"):
+        if float(action.get(f"move_{axis}", 0.0)) != 0.0 and bool(fluents[f"break_{axis}"]):
+            return f"break_{axis} is true: the move leaves the shelf or sweeps through a can"
+    return True
+
