@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+# Sums of RDDL positions drift by a few ulps (5.21 - 10.21 + 5 != 0); a
+# footprint that leaves its bounds by less than this is still inside.
+INSIDE_TOLERANCE = 1e-9
+
 
 @dataclass(frozen=True)
 class Rect:
@@ -20,8 +24,12 @@ class Rect:
 
     def inside(self, bounds: "Rect") -> bool:
         """Whether this footprint lies within `bounds`, edges included."""
+        tol = INSIDE_TOLERANCE
         return (
-            bounds.x0 <= self.x0 and self.x1 <= bounds.x1 and bounds.y0 <= self.y0 and self.y1 <= bounds.y1
+            bounds.x0 - tol <= self.x0
+            and self.x1 <= bounds.x1 + tol
+            and bounds.y0 - tol <= self.y0
+            and self.y1 <= bounds.y1 + tol
         )
 
 
