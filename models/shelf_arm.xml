@@ -1,0 +1,137 @@
+<!--
+  shelf_arm: a gantry arm in front of a stack of shelves, carrying a parallel gripper.
+
+  Kinematic chain: carriage_x (slide x, along the shelves) > carriage_z (slide z, height) >
+  boom (slide y, depth; its front end is the RDDL arm's tip) > hand (slide y, "reach": a
+  telescoping wrist that carries the finger pads ahead of the tip to grasp a can) >
+  pad_left, pad_right (slide x, coupled to open symmetrically).
+
+  Joint values are world metres: arm_x is the boom's centre line, arm_y its tip, arm_z the top
+  of the board the arm works on (the boom and pads sit at a can's mid-height above it).
+  tamp_mj/scene.py loads this file, sizes the boom, pads and joint ranges from an RDDL instance,
+  and adds the shelf boards and cans; the numbers below are those of the paper's instances
+  (10 x 10 shelves, a 1-wide arm, 0.05 m per RDDL unit), so the file also loads on its own.
+
+  Collision bits: 1 static world (floor, boards), 2 cans, 4 robot. The robot collides with the
+  world and with cans, never with itself.
+-->
+<mujoco model="shelf_arm">
+  <compiler angle="radian" autolimits="true"/>
+
+  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
+
+  <visual>
+    <global offwidth="1280" offheight="960" azimuth="135" elevation="-25"/>
+    <quality shadowsize="0"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
+  </visual>
+
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.80" rgb2="0.74 0.74 0.72"
+      width="300" height="300"/>
+    <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
+    <material name="steel" rgba="0.55 0.57 0.60 1"/>
+    <material name="arm" rgba="0.12 0.12 0.14 1"/>
+    <material name="pad" rgba="0.85 0.55 0.10 1"/>
+    <material name="wood" rgba="0.55 0.36 0.20 1"/>
+    <material name="can" rgba="0.80 0.12 0.10 1"/>
+  </asset>
+
+  <default>
+    <default class="shelf_arm">
+      <joint type="slide" armature="0.05" damping="1"/>
+      <default class="visual">
+        <geom type="box" contype="0" conaffinity="0" group="2" density="0" material="arm"/>
+      </default>
+      <default class="collision">
+        <geom type="box" contype="4" conaffinity="1" group="3" density="0"/>
+        <default class="pad">
+          <geom friction="1.0 0.02 0.001" condim="4" solref="0.004 1"/>
+        </default>
+      </default>
+    </default>
+    <default class="world">
+      <geom contype="1" conaffinity="0" friction="0.6 0.005 0.0001"/>
+    </default>
+    <default class="can">
+      <geom type="cylinder" contype="2" conaffinity="7" condim="4" density="800" material="can"
+        friction="0.6 0.005 0.0001"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light name="key" pos="0.6 -1.2 1.8" dir="-0.3 0.6 -1" directional="true" castshadow="false"
+      diffuse="0.6 0.6 0.6"/>
+    <light name="fill" pos="-0.8 -0.5 1.5" dir="0.4 0.3 -1" directional="true" castshadow="false"
+      diffuse="0.3 0.3 0.3"/>
+    <geom name="floor" class="world" type="plane" size="0 0 0.05" material="floor"/>
+
+    <camera name="front_three_quarter" pos="1.1 -1.1 1.0" xyaxes="0.707 0.707 0 -0.33 0.33 0.88"/>
+    <camera name="into_shelves" pos="0 -1.3 0.55" xyaxes="1 0 0 0 0.26 0.97"/>
+
+    <body name="gantry" childclass="shelf_arm">
+      <geom name="rail" class="visual" size="0.45 0.03 0.01" pos="0 -0.45 0.01" material="steel"/>
+      <body name="carriage_x" gravcomp="1">
+        <joint name="arm_x" axis="1 0 0" range="-0.225 0.225"/>
+        <inertial pos="0 -0.45 0.3" mass="4" diaginertia="0.1 0.1 0.1"/>
+        <geom name="column" class="visual" size="0.025 0.025 0.4" pos="0 -0.45 0.4" material="steel"/>
+        <body name="carriage_z" gravcomp="1">
+          <joint name="arm_z" axis="0 0 1" range="0 0.6"/>
+          <inertial pos="0 -0.45 0.05" mass="2" diaginertia="0.02 0.02 0.02"/>
+          <geom name="block" class="visual" size="0.04 0.04 0.04" pos="0 -0.45 0.05" material="steel"/>
+          <body name="boom" gravcomp="1">
+            <joint name="arm_y" axis="0 1 0" range="-0.3 0.55"/>
+            <inertial pos="0 -0.45 0.05" mass="0.5" diaginertia="0.01 0.01 0.001"/>
+            <geom name="boom" class="visual" size="0.0225 0.45 0.02" pos="0 -0.45 0.05"/>
+            <geom name="boom_collision" class="collision" size="0.0225 0.45 0.02" pos="0 -0.45 0.05"/>
+            <site name="tip" pos="0 0 0.05" size="0.004" rgba="1 1 1 1"/>
+            <body name="hand" pos="0 -0.02 0.05" gravcomp="1">
+              <joint name="reach" axis="0 1 0" range="0 0.14"/>
+              <inertial pos="0 0 0" mass="0.2" diaginertia="0.001 0.001 0.001"/>
+              <site name="tool" pos="0 0 0" size="0.004" rgba="0 1 0 1"/>
+              <body name="pad_left" gravcomp="1">
+                <joint name="pad_left" axis="-1 0 0" range="0 0.04"/>
+                <inertial pos="-0.0015 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
+                <geom name="pad_left" class="visual" size="0.0015 0.02 0.025" pos="-0.0015 0 0" material="pad"/>
+                <geom name="pad_left_collision" class="pad" size="0.0015 0.02 0.025" pos="-0.0015 0 0"/>
+              </body>
+              <body name="pad_right" gravcomp="1">
+                <joint name="pad_right" axis="1 0 0" range="0 0.04"/>
+                <inertial pos="0.0015 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
+                <geom name="pad_right" class="visual" size="0.0015 0.02 0.025" pos="0.0015 0 0" material="pad"/>
+                <geom name="pad_right_collision" class="pad" size="0.0015 0.02 0.025" pos="0.0015 0 0"/>
+              </body>
+            </body>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+
+  <tendon>
+    <!-- The gripper's opening: the mean of the two pads' travel. -->
+    <fixed name="grip">
+      <joint joint="pad_left" coef="0.5"/>
+      <joint joint="pad_right" coef="0.5"/>
+    </fixed>
+  </tendon>
+
+  <equality>
+    <!-- The pads open and close symmetrically, so a closing grasp centres the can on the boom. -->
+    <joint name="pads_coupled" joint1="pad_left" joint2="pad_right" solref="0.005 1"/>
+  </equality>
+
+  <actuator>
+    <position name="arm_x" class="shelf_arm" joint="arm_x" kp="3000" kv="300" forcerange="-150 150"/>
+    <position name="arm_z" class="shelf_arm" joint="arm_z" kp="3000" kv="200" forcerange="-150 150"/>
+    <position name="arm_y" class="shelf_arm" joint="arm_y" kp="2000" kv="90" forcerange="-100 100"/>
+    <position name="reach" class="shelf_arm" joint="reach" kp="1000" kv="45" forcerange="-40 40"/>
+    <!-- Force-limited: the pads squeeze a can with at most 10 N (on the tendon). -->
+    <position name="grip" class="shelf_arm" tendon="grip" kp="600" kv="15" forcerange="-10 10"/>
+  </actuator>
+
+  <keyframe>
+    <!-- Safe position (tip 5 units in front of the shelves), bottom shelf, pads closed. -->
+    <key name="home" qpos="-0.225 0.3 -0.25 0 0 0" ctrl="-0.225 0.3 -0.25 0 0"/>
+  </keyframe>
+</mujoco>

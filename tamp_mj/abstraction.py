@@ -1,0 +1,190 @@
+"""The map between physics and the symbolic state: fluents read from MuJoCo, and poses and joint targets from fluents."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from tamp_mj.errors import StateError
+from tamp_mj.layout import CAN_HEIGHT, GRIP_CLEARANCE, GRIP_SQUEEZE, LIFT, Layout
+from tamp_mj.problem import Problem
+from tamp_mj.symbolic_state import CanState, SymbolicState
+
+if TYPE_CHECKING:
+    from tamp_mj.scene import Scene
+
+FluentValues = dict[str, "bool | float"]
+"""Grounded fluents in RDDL's notation ('on-shelf(c0, s1)', 'x_position_a') to their values."""
+
+POSITION_TOLERANCE = 0.1
+"""RDDL units (5 mm) within which a physical position agrees with a predicted one. The arm settles to
+well under 1 mm; a can shifts by a millimetre or two when the pads centre it, close on it or let go.
+A nudge, a slip or a collision moves things by far more."""
+
+SUPPORT_TOLERANCE = 0.0015
+"""Metres between a can's bottom and a board's top for the can to rest on it: contact penetration is
+a fraction of a millimetre, while a carried can is LIFT (5 mm) above its board."""
+
+UPRIGHT_TOLERANCE = math.radians(5.0)
+"""Largest tilt of a can's axis from vertical that still counts as standing: a can on a board tilts by
+far less than a degree, one that has been knocked over by tens of degrees."""
+
+HEIGHT_TOLERANCE = 0.01
+"""Metres between the arm's height and a board's top for that shelf to be the working shelf: more than
+LIFT, which the arm adds while carrying, and far less than the 18 cm between boards."""
+
+
+SAFE_MARGIN = POSITION_TOLERANCE
+"""RDDL units the tip must stand in front of the shelves' front edge to read as the safe position:
+extend-to-shelf puts the tip exactly on the edge, which the domain counts as on the shelf, and a
+physical tip settles a fraction of a millimetre either side of it."""
+
+
+@dataclass(frozen=True)
+class JointTargets:
+    """Set-points of the arm's actuators, in world metres: boom centre x, tip y, board height z, reach, grip opening."""
+
+    x: float
+    y: float
+    z: float
+    reach: float
+    grip: float
+
+    def with_(self, **changes: float) -> "JointTargets":
+        """A copy with some targets changed."""
+        return replace(self, **changes)
+
+
+def arm_targets(layout: Layout, state: SymbolicState) -> JointTargets:
+    """The actuator targets that realise the arm's part of `state`, a held can included."""
+    problem = layout.problem
+    x = layout.world_x(state.arm_x + 0.5 * problem.arm_width)
+    y = layout.world_y(state.arm_y)
+    z = layout.board_tops[state.working_shelf]
+    if state.held_can is None:
+        return JointTargets(x, y, z, 0.0, 0.0)
+    can = state.held_can
+    return JointTargets(
+        x, y, z + LIFT, grasp_reach(layout, state.cans[can].y - state.arm_y, can), layout.can_radii[can] - GRIP_SQUEEZE
+    )
+
+
+def grasp_reach(layout: Layout, depth: float, can: str) -> float:
+    """The reach (m) that centres the pads on a can whose front is `depth` RDDL units ahead of the tip."""
+    size_y = layout.problem.can_sizes[can][1]
+    # At zero reach the pads end at the tip; their middle is half a pad behind it.
+    return (depth + 0.5 * size_y) * layout.scale + 0.5 * layout.pad_length
+
+
+def open_grip(layout: Layout, state: SymbolicState, can: str) -> float:
+    """A pad opening (m) that clears `can` where it stands relative to the arm's centre line."""
+    size_x = layout.problem.can_sizes[can][0]
+    offset = (state.cans[can].x + 0.5 * size_x) - (state.arm_x + 0.5 * layout.problem.arm_width)
+    return layout.can_radii[can] + abs(offset) * layout.scale + GRIP_CLEARANCE
+
+
+def can_position(layout: Layout, can: str, state: SymbolicState) -> np.ndarray:
+    """The world position (m) of a can's centre in `state`; a held can rides LIFT above the working shelf."""
+    size_x, size_y = layout.problem.can_sizes[can]
+    place = state.cans[can]
+    shelf = place.shelf if place.shelf is not None else state.working_shelf
+    lift = LIFT if place.shelf is None else 0.0
+    return np.array([
+        layout.world_x(place.x + 0.5 * size_x),
+        layout.world_y(place.y + 0.5 * size_y),
+        layout.board_tops[shelf] + 0.5 * CAN_HEIGHT + lift,
+    ])
+
+
+def fluent_values(problem: Problem, state: SymbolicState) -> FluentValues:
+    """The state's grounded fluents, and the safe-position flag the domain derives from them."""
+    values: FluentValues = {
+        "x_position_a": state.arm_x,
+        "y_position_a": state.arm_y,
+        "safe-position": state.arm_y < problem.bounds.y0,
+    }
+    for shelf in problem.shelves:
+        values[f"working-shelf({shelf})"] = state.working_shelf == shelf
+    for can in problem.cans:
+        values[f"holding({can})"] = state.held_can == can
+        for shelf in problem.shelves:
+            values[f"on-shelf({can}, {shelf})"] = state.cans[can].shelf == shelf
+        values[f"x_position_c({can})"] = state.cans[can].x
+        values[f"y_position_c({can})"] = state.cans[can].y
+    return values
+
+
+def read_fluents(scene: "Scene", data: mujoco.MjData) -> FluentValues:
+    """The fluents that the physical state shows, by the same names as fluent_values."""
+    problem, layout = scene.problem, scene.layout
+    touching = _contact_pairs(data)
+    arm_y = layout.units_y(float(data.qpos[scene.qpos["arm_y"]]))
+    arm_z = float(data.qpos[scene.qpos["arm_z"]])
+    values: FluentValues = {
+        "x_position_a": layout.units_x(float(data.qpos[scene.qpos["arm_x"]])) - 0.5 * problem.arm_width,
+        "y_position_a": arm_y,
+        "safe-position": arm_y < problem.bounds.y0 - SAFE_MARGIN,
+    }
+    for shelf in problem.shelves:
+        values[f"working-shelf({shelf})"] = abs(arm_z - layout.board_tops[shelf]) <= HEIGHT_TOLERANCE
+    for can in problem.cans:
+        geom, body = scene.can_geoms[can], scene.can_bodies[can]
+        pads_touch = all(frozenset((geom, pad)) in touching for pad in scene.pad_geoms)
+        values[f"holding({can})"] = pads_touch and bool(data.eq_active[scene.welds[can]])
+        for shelf in problem.shelves:
+            values[f"on-shelf({can}, {shelf})"] = _rests_on(scene, data, can, shelf, touching)
+        size_x, size_y = problem.can_sizes[can]
+        centre = data.xpos[body]
+        values[f"x_position_c({can})"] = layout.units_x(float(centre[0])) - 0.5 * size_x
+        values[f"y_position_c({can})"] = layout.units_y(float(centre[1])) - 0.5 * size_y
+    return values
+
+
+def read_state(scene: "Scene", data: mujoco.MjData) -> SymbolicState:
+    """The symbolic state that physics is in; StateError if it is in none (a fallen can, no working shelf)."""
+    problem = scene.problem
+    values = read_fluents(scene, data)
+    working = [s for s in problem.shelves if values[f"working-shelf({s})"]]
+    if len(working) != 1:
+        raise StateError(f"working-shelf: the arm's height matches {len(working)} shelves, not one")
+    held = [c for c in problem.cans if values[f"holding({c})"]]
+    if len(held) > 1:
+        raise StateError(f"holding: physics holds {held} at once")
+    cans = {}
+    for can in problem.cans:
+        places = [s for s in problem.shelves if values[f"on-shelf({can}, {s})"]]
+        if (can in held) == bool(places) or len(places) > 1:
+            where = "held and on a shelf" if places else "neither held nor standing on a shelf"
+            raise StateError(f"on-shelf({can}, ?s): {can} is {where}")
+        cans[can] = CanState(places[0] if places else None, values[f"x_position_c({can})"], values[f"y_position_c({can})"])
+    return SymbolicState(values["x_position_a"], values["y_position_a"], working[0], held[0] if held else None, cans)
+
+
+def is_upright(data: mujoco.MjData, body: int) -> bool:
+    """Whether a body's z axis is within UPRIGHT_TOLERANCE of vertical."""
+    return float(data.xmat[body][8]) >= math.cos(UPRIGHT_TOLERANCE)
+
+
+def _rests_on(scene: "Scene", data: mujoco.MjData, can: str, shelf: str, touching: set[frozenset[int]]) -> bool:
+    """Support: upright, touching the board, its bottom at the board's top and its centre over the board."""
+    body = scene.can_bodies[can]
+    x, y, z = (float(v) for v in data.xpos[body])
+    layout = scene.layout
+    bottom = z - 0.5 * CAN_HEIGHT
+    over_board = abs(x) <= 0.5 * layout.shelf_width and 0.0 <= y <= layout.shelf_depth
+    return (
+        frozenset((scene.can_geoms[can], scene.board_geoms[shelf])) in touching
+        and is_upright(data, body)
+        and abs(bottom - layout.board_tops[shelf]) <= SUPPORT_TOLERANCE
+        and over_board
+    )
+
+
+def _contact_pairs(data: mujoco.MjData) -> set[frozenset[int]]:
+    """The pairs of geoms in contact."""
+    return {frozenset((int(a), int(b))) for a, b in data.contact.geom[: data.ncon]}
+

@@ -1,0 +1,341 @@
+"""Executes a plan in physics, step by step, and checks after each step that physics agrees with the RDDL prediction."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Iterable, Protocol, Sequence
+
+import mujoco
+import numpy as np
+
+from tamp_mj.abstraction import (
+    POSITION_TOLERANCE,
+    FluentValues,
+    JointTargets,
+    arm_targets,
+    fluent_values,
+    open_grip,
+    read_fluents,
+    read_state,
+)
+from tamp_mj.actions import Action, boolean_parts, describe, split
+from tamp_mj.errors import PhysicsError
+from tamp_mj.problem import Problem
+from tamp_mj.scene import Scene, build_scene
+from tamp_mj.simulator import Simulator, Transition
+from tamp_mj.symbolic_state import SymbolicState
+
+CONTROL_PERIOD = 0.01
+"""Seconds of simulated time between two updates of the actuators' set-points (5 physics steps)."""
+
+SPEEDS = {"x": 0.25, "y": 0.25, "z": 0.15, "reach": 0.1, "grip": 0.05}
+"""Mean speed (m/s) of each set-point along a motion; slow enough that the position servos track the
+path within a few millimetres, so physics sweeps the path the domain checks, and fast enough to run."""
+
+SETTLE_POSITION = 0.0005
+"""Metres within which every arm joint must be at its target for a motion to count as finished."""
+
+SETTLE_SPEED = 0.005
+"""m/s (or rad/s) under which every joint and every can must move for a motion to count as finished."""
+
+SETTLE_TIMEOUT = 2.0
+"""Simulated seconds a motion may take to settle after its path ends; blocked motions stop here."""
+
+MAX_SPEED = 20.0
+"""m/s: no part of the scene moves anywhere near this fast unless the simulation has blown up."""
+
+AXES = ("x", "y", "z", "reach", "grip")
+ACTUATOR_OF = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "grip": "grip"}
+WARNINGS = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
+
+SERVO_JOINTS = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach"}
+
+
+@dataclass(frozen=True)
+class Mismatch:
+    """A fluent whose physical value disagrees with the prediction, at one plan step."""
+
+    step: int
+    fluent: str
+    predicted: bool | float
+    physical: bool | float
+
+    def __str__(self) -> str:
+        return f"step {self.step}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}"
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What one plan step did in physics and whether the mirror agreed with the prediction."""
+
+    step: int
+    action: str
+    outcome: str
+    predicted: FluentValues
+    physical: FluentValues
+    mismatches: tuple[Mismatch, ...]
+    settled: bool
+    sim_seconds: float
+    goal_reached: bool
+
+    @property
+    def consistent(self) -> bool:
+        """Whether every fluent agreed."""
+        return not self.mismatches
+
+
+class Observer(Protocol):
+    """Something that watches an execution: a video recorder, for instance."""
+
+    frame_period: float
+
+    def begin_step(self, step: int, action: str, predicted: SymbolicState) -> None:
+        """Called before a step's motion starts, with the state it should reach."""
+
+    def frame(self, data: mujoco.MjData) -> None:
+        """Called every `frame_period` simulated seconds."""
+
+    def end_step(self, record: StepRecord, data: mujoco.MjData) -> None:
+        """Called once a step has settled and been checked."""
+
+
+@dataclass
+class Timing:
+    """Wall-clock seconds spent stepping physics (reading back included) and in the observer."""
+
+    physics: float = 0.0
+    observer: float = 0.0
+    sim: float = 0.0
+    physics_steps: int = 0
+
+
+class Executor:
+    """Drives a problem's scene through plan steps that pyRDDLGym predicts, recording the mirror's verdict."""
+
+    def __init__(
+        self, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None
+    ) -> None:
+        self.problem = problem
+        self.scene = scene if scene is not None else build_scene(problem)
+        self.model = self.scene.model
+        self.data = self.scene.make_data()
+        self.simulator = Simulator(problem, seed=seed)
+        self.observer = observer
+        self.targets = arm_targets(self.scene.layout, problem.initial)
+        self.records: list[StepRecord] = []
+        self.timing = Timing()
+        self._next_frame = 0.0
+        self._settled = True
+        self._action = "start"
+
+    def run(self, actions: Iterable[Action], stop_at_mismatch: bool = False) -> list[StepRecord]:
+        """Executes actions in order until the goal is reached (or a mismatch, if asked to stop there)."""
+        done = []
+        for action in actions:
+            record = self.step(action)
+            done.append(record)
+            if record.goal_reached or (stop_at_mismatch and not record.consistent):
+                break
+        return done
+
+    def step(self, action: Action) -> StepRecord:
+        """Predicts a step symbolically, enacts the predicted outcome in physics, and compares the two."""
+        started = time.perf_counter()
+        observer_before = self.timing.observer
+        index, before = len(self.records), self.simulator.state
+        self._action = describe(action)
+        transition = self.simulator.step(action)
+        if self.observer is not None:
+            self._observe(self.observer.begin_step, index, self._action, transition.state)
+        sim_start = self.data.time
+        self._settled = True
+        outcome = self._enact(action, before, transition)
+        predicted = fluent_values(self.problem, transition.state)
+        physical = read_fluents(self.scene, self.data)
+        record = StepRecord(
+            step=index,
+            action=self._action,
+            outcome=outcome,
+            predicted=predicted,
+            physical=physical,
+            mismatches=compare(index, predicted, physical),
+            settled=self._settled,
+            sim_seconds=self.data.time - sim_start,
+            goal_reached=transition.goal_reached,
+        )
+        self.records.append(record)
+        if self.observer is not None:
+            self._observe(self.observer.end_step, record, self.data)
+        self.timing.physics += time.perf_counter() - started - (self.timing.observer - observer_before)
+        self.timing.sim += record.sim_seconds
+        return record
+
+    def read_state(self) -> SymbolicState:
+        """The symbolic state physics is in (StateError if none)."""
+        return read_state(self.scene, self.data)
+
+    def resync(self) -> SymbolicState:
+        """Makes the prediction start from where physics is, for replanning; returns that state."""
+        state = self.read_state()
+        self.simulator.set_state(state)
+        return state
+
+    # -- enacting a predicted outcome -------------------------------------------------------
+
+    def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:
+        after, layout = transition.state, self.scene.layout
+        if not transition.applied:
+            return "not applied"
+        booleans = boolean_parts(action)
+        lifted, objects = split(booleans[0]) if booleans else ("move", [])
+        if lifted == "pick-up":
+            can = objects[0]
+            success = np.asarray(transition.fluents["pick-up-success"]).reshape(-1)[self.problem.cans.index(can)]
+            if not success:
+                # The sampled failure: the gripper closes on air in front of the tip.
+                start = self.targets
+                self._move(start.with_(grip=open_grip(layout, before, can)))
+                self._move(start)
+                return "failed: closed on air"
+            self._pick_up(before, after, can)
+        elif lifted == "put-down":
+            self._put_down(after, objects[0])
+        else:
+            self._sweep(arm_targets(layout, after))
+        return "applied"
+
+    def _sweep(self, final: JointTargets) -> None:
+        """x, then y, then z: the order in which the domain checks a step's collisions.
+
+        A move is move_x then move_y from the pose after move_x; extend and retract move in y
+        only; change-shelf moves in z only, in the safe position."""
+        self._move(self.targets.with_(x=final.x))
+        self._move(self.targets.with_(y=final.y))
+        self._move(final)
+
+    def _pick_up(self, before: SymbolicState, after: SymbolicState, can: str) -> None:
+        layout, start = self.scene.layout, self.targets
+        final = arm_targets(layout, after)
+        opened = start.with_(grip=open_grip(layout, before, can))
+        self._move(opened)
+        self._move(opened.with_(reach=final.reach))
+        self._move(opened.with_(reach=final.reach, grip=final.grip))
+        self._engage(can)
+        self._move(final)
+
+    def _put_down(self, after: SymbolicState, can: str) -> None:
+        layout, start = self.scene.layout, self.targets
+        final = arm_targets(layout, after)
+        lowered = start.with_(z=final.z)
+        self._move(lowered)
+        self.data.eq_active[self.scene.welds[can]] = 0
+        opened = lowered.with_(grip=open_grip(layout, after, can))
+        self._move(opened)
+        self._move(opened.with_(reach=final.reach))
+        self._move(final)
+
+    def _engage(self, can: str) -> None:
+        """Switches the can's weld on, at the pose it has now, if and only if both pads touch it."""
+        scene, data = self.scene, self.data
+        geom = scene.can_geoms[can]
+        pairs = {frozenset((int(a), int(b))) for a, b in data.contact.geom[: data.ncon]}
+        if not all(frozenset((geom, pad)) in pairs for pad in scene.pad_geoms):
+            return
+        weld = scene.welds[can]
+        hand, body = scene.hand, scene.can_bodies[can]
+        # relpose is the can's pose in the hand's frame: zero error, so the weld engages without a jump.
+        rel_pos = data.xmat[hand].reshape(3, 3).T @ (data.xpos[body] - data.xpos[hand])
+        rel_quat = np.zeros(4)
+        hand_inverse = np.zeros(4)
+        mujoco.mju_negQuat(hand_inverse, data.xquat[hand])
+        mujoco.mju_mulQuat(rel_quat, hand_inverse, data.xquat[body])
+        self.model.eq_data[weld, 0:3] = 0.0
+        self.model.eq_data[weld, 3:6] = rel_pos
+        self.model.eq_data[weld, 6:10] = rel_quat
+        data.eq_active[weld] = 1
+
+    # -- driving the actuators ----------------------------------------------------------------
+
+    def _move(self, goal: JointTargets) -> None:
+        """Drives the set-points to `goal` along a smooth path, then waits for the arm and cans to settle."""
+        start = self.targets
+        deltas = {axis: getattr(goal, axis) - getattr(start, axis) for axis in AXES}
+        # Smoothstep peaks at 1.5 times its mean speed.
+        duration = max(1.5 * abs(d) / SPEEDS[axis] for axis, d in deltas.items())
+        ticks = int(np.ceil(duration / CONTROL_PERIOD))
+        for tick in range(1, ticks + 1):
+            s = tick / ticks
+            blend = s * s * (3.0 - 2.0 * s)
+            self._tick(start.with_(**{a: getattr(start, a) + blend * d for a, d in deltas.items()}))
+        self.targets = goal
+        waited = 0.0
+        while not self._is_settled():
+            if waited >= SETTLE_TIMEOUT:
+                self._settled = False
+                return
+            self._tick(goal)
+            waited += CONTROL_PERIOD
+
+    def _tick(self, targets: JointTargets) -> None:
+        data, scene = self.data, self.scene
+        for axis in AXES:
+            data.ctrl[scene.actuators[ACTUATOR_OF[axis]]] = getattr(targets, axis)
+        steps = int(round(CONTROL_PERIOD / self.model.opt.timestep))
+        mujoco.mj_step(self.model, data, nstep=steps)
+        self.timing.physics_steps += steps
+        self._check_health()
+        if self.observer is not None and data.time >= self._next_frame:
+            self._observe(self.observer.frame, data)
+            self._next_frame += self.observer.frame_period
+
+    def _is_settled(self) -> bool:
+        scene, data = self.scene, self.data
+        for axis, joint in SERVO_JOINTS.items():
+            if abs(data.qpos[scene.qpos[joint]] - getattr(self.targets, axis)) > SETTLE_POSITION:
+                return False
+        arm_dofs = [scene.dofs[j] for j in scene.dofs]
+        if np.max(np.abs(data.qvel[arm_dofs])) > SETTLE_SPEED:
+            return False
+        can_dofs = [d + i for d in scene.can_dofs.values() for i in range(3)]
+        return bool(np.max(np.abs(data.qvel[can_dofs])) <= SETTLE_SPEED)
+
+    def _check_health(self) -> None:
+        data = self.data
+        where = f"step {len(self.records)} ({self._action}), t = {data.time:.3f} s"
+        for kind, name in enumerate(WARNINGS):
+            if data.warning[kind].number > 0:
+                raise PhysicsError(f"{where}: MuJoCo warned {name} (info {data.warning[kind].lastinfo}); the simulation is unstable")
+        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+            raise PhysicsError(f"{where}: positions or velocities became NaN or infinite")
+        fastest = float(np.max(np.abs(data.qvel)))
+        if fastest > MAX_SPEED:
+            raise PhysicsError(f"{where}: a body moves at {fastest:.3g} m/s; the simulation blew up")
+
+    def _observe(self, callback, *args) -> None:
+        started = time.perf_counter()
+        callback(*args)
+        self.timing.observer += time.perf_counter() - started
+
+
+def compare(step: int, predicted: FluentValues, physical: FluentValues) -> tuple[Mismatch, ...]:
+    """Every fluent whose physical value differs from the predicted one: booleans exactly, positions within tolerance."""
+    mismatches = []
+    for name, value in predicted.items():
+        seen = physical[name]
+        if isinstance(value, (bool, np.bool_)):
+            differs = bool(value) != bool(seen)
+        else:
+            differs = abs(float(value) - float(seen)) > POSITION_TOLERANCE
+        if differs:
+            mismatches.append(Mismatch(step, name, value, seen))
+    return tuple(mismatches)
+
+
+def consistency_rate(records: Sequence[StepRecord]) -> float:
+    """The fraction of steps at which the mirror agreed (1.0 for no steps)."""
+    return sum(r.consistent for r in records) / len(records) if records else 1.0
+
+
+def _show(value: bool | float) -> str:
+    return str(bool(value)).lower() if isinstance(value, (bool, np.bool_)) else f"{float(value):.3f}"
