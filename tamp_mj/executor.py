@@ -33,8 +33,9 @@ SPEEDS = {"x": 0.25, "y": 0.25, "z": 0.15, "reach": 0.1, "grip": 0.05}
 """Mean speed (m/s) of each set-point along a motion; slow enough that the position servos track the
 path within a few millimetres, so physics sweeps the path the domain checks, and fast enough to run."""
 
-SETTLE_POSITION = 0.0005
-"""Metres within which every arm joint must be at its target for a motion to count as finished."""
+SETTLE_POSITION = 0.001
+"""Metres within which every arm joint must be at its target for a motion to count as finished: a
+carried can's weight, not gravity-compensated, holds the z servo some 0.6 mm below its set-point."""
 
 SETTLE_SPEED = 0.005
 """m/s (or rad/s) under which every joint and every can must move for a motion to count as finished."""

@@ -173,15 +173,16 @@ def _add_cans(spec: mujoco.MjSpec, layout: Layout) -> None:
 
 
 def _aim_cameras(spec: mujoco.MjSpec, layout: Layout) -> None:
-    """Points both cameras at the middle of the stack, from far enough to see all of it."""
-    target = np.array([0.0, 0.5 * layout.shelf_depth, 0.5 * layout.top])
-    size = max(layout.shelf_width, layout.shelf_depth, layout.top)
+    """Points both cameras at the middle of the arm and the stack, from far enough to see all of it."""
+    front = layout.world_y(layout.problem.safe_y) - COLUMN_SETBACK
+    target = np.array([0.0, 0.5 * (front + layout.shelf_depth), 0.45 * layout.top])
+    size = max(layout.shelf_width, layout.shelf_depth - front, layout.top)
     views = {
-        "front_three_quarter": np.array([1.0, -1.2, 0.7]),
-        "into_shelves": np.array([0.0, -1.5, 0.35]),
+        "front_three_quarter": (np.array([1.0, -0.9, 0.75]), 1.9),
+        "into_shelves": (np.array([0.3, -1.0, 0.5]), 2.0),
     }
-    for name, direction in views.items():
-        position = target + 1.6 * size * direction / np.linalg.norm(direction)
+    for name, (direction, distance) in views.items():
+        position = target + distance * size * direction / np.linalg.norm(direction)
         forward = (target - position) / np.linalg.norm(target - position)
         right = np.cross(forward, [0.0, 0.0, 1.0])
         right /= np.linalg.norm(right)
