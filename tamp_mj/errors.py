@@ -39,3 +39,21 @@ class PlanningError(TampError):
 
 class PhysicsError(TampError):
     """A physics simulation that became unstable or left the modelled world."""
+
+
+class UsageError(TampError):
+    """A command-line option that is unknown or has a value the command cannot use."""
+
+    def __init__(self, field: str, reason: str) -> None:
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}")
+
+
+class PlannerUnavailable(TampError):
+    """A planner that is registered but cannot be loaded (not written yet, or a dependency missing)."""
+
+    def __init__(self, name: str, reason: str) -> None:
+        self.name = name
+        self.reason = reason
+        super().__init__(f"planner {name!r}: {reason}")
