@@ -53,6 +53,18 @@ class Problem:
         return footprint(state.cans[can].x, state.cans[can].y, size_x, size_y)
 
 
+def _library_message(error: Exception) -> str:
+    """pyRDDLGym's message without terminal colours or line numbers of its internal concatenated text."""
+    text = re.sub(r"\x1b\[[0-9;]*m", "", str(error)).strip() or type(error).__name__
+    return re.sub(r"Syntax error on line \d+:", "syntax error near:", text)
+
+
+def _field_of(error: Exception, default: str) -> str:
+    """The fluent a pyRDDLGym message names in <angle brackets>, else `default`."""
+    named = re.search(r"<([^<>]+)>", str(error))
+    return named.group(1) if named else default
+
+
 def _parse(text: str, path: Path) -> object:
     parser = RDDLParser(lexer=None, verbose=False)
     # PLY prints its table warnings on import and build; they are noise for users.
@@ -61,7 +73,7 @@ def _parse(text: str, path: Path) -> object:
     try:
         return parser.parse(text)
     except Exception as error:  # PLY and pyRDDLGym raise several unrelated types
-        raise InstanceError(path, "syntax", str(error).strip() or type(error).__name__) from error
+        raise InstanceError(path, "syntax", _library_message(error)) from error
 
 
 def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
@@ -79,12 +91,12 @@ def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
     try:
         text = RDDLReader(str(domain), str(instance)).rddltxt
     except Exception as error:
-        raise InstanceError(instance, "structure", str(error)) from error
+        raise InstanceError(instance, "structure", _library_message(error)) from error
     ast = _parse(text, instance)
     try:
         return RDDLLiftedModel(ast)
     except Exception as error:
-        raise InstanceError(instance, "objects", f"{type(error).__name__}: {error}") from error
+        raise InstanceError(instance, _field_of(error, "objects"), _library_message(error)) from error
 
 
 def load_problem(instance: int | str | Path, domain: str | Path = "deterministic") -> Problem:
@@ -96,7 +108,7 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
     try:
         values = RDDLValueInitializer(model).initialize()
     except Exception as error:
-        raise InstanceError(inst, "init-state", f"{type(error).__name__}: {error}") from error
+        raise InstanceError(inst, _field_of(error, "init-state"), _library_message(error)) from error
     shelves = tuple(model.type_to_objects.get("shelf", ()))
     cans = tuple(model.type_to_objects.get("can", ()))
     if len(shelves) < 1:
