@@ -1,0 +1,45 @@
+"""Vanilla JaxPlan as the paper ran it: a straight-line plan on the soft relaxation, judged in the exact simulator."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from tamp_mj.planners.base import PlanResult
+from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
+from tamp_mj.planners.jaxplan_judge import judge
+from tamp_mj.planners.jaxplan_settings import load_settings
+from tamp_mj.problem import Problem
+from tamp_mj.symbolic_state import SymbolicState
+
+DEFAULT_CONFIG = "jaxplan_paper"
+
+
+def plan_jaxplan_paper(
+    problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
+) -> PlanResult:
+    """Optimises a straight-line plan with the paper's setup ('config' and per-setting keys in `options` override it)."""
+    options = dict(options or {})
+    settings = load_settings(options.get("config", DEFAULT_CONFIG)).with_options(options)
+    compiled = compiled_planner(problem, settings)
+    optimised = optimise(compiled, state, seed, progress=bool(options.get("progress", True)))
+    actions = plan_actions(compiled, optimised, state)
+    verdict = judge(problem, actions, state, seed)
+    # Steps after the goal never run: the episode terminates there.
+    kept = actions[: verdict.steps] if verdict.success else actions
+    return PlanResult(
+        planner="jaxplan-paper",
+        actions=kept,
+        plan_seconds=optimised.compile_seconds + optimised.optimise_seconds,
+        info={
+            "settings": settings,
+            "success": verdict.success,
+            "steps": verdict.steps if verdict.success else settings.horizon,
+            "multi_action_steps": verdict.multi_action_steps,
+            "curve": optimised.curve,
+            "compile_seconds": optimised.compile_seconds,
+            "optimise_seconds": optimised.optimise_seconds,
+            "iterations": optimised.iterations,
+            "first_goal_iteration": optimised.first_goal_iteration,
+            "first_goal_seconds": optimised.first_goal_seconds,
+        },
+    )
