@@ -129,6 +129,8 @@ class Executor:
         self._next_frame = 0.0
         self._settled = True
         self._action = "start"
+        # The cans come to rest on their boards before the first step.
+        self._settle()
 
     def run(self, actions: Iterable[Action], stop_at_mismatch: bool = False) -> list[StepRecord]:
         """Executes actions in order until the goal is reached (or a mismatch, if asked to stop there)."""
@@ -186,10 +188,15 @@ class Executor:
 
     def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:
         after, layout = transition.state, self.scene.layout
-        if not transition.applied:
-            return "not applied"
         booleans = boolean_parts(action)
-        lifted, objects = split(booleans[0]) if booleans else ("move", [])
+        if len(booleans) != 1:
+            # Moves, or a no-op: x then y as far as the domain let them go.
+            self._sweep(arm_targets(layout, after))
+            return _move_outcome(action, transition)
+        if not transition.applied:
+            self._move(self.targets)
+            return "not applied"
+        lifted, objects = split(booleans[0])
         if lifted == "pick-up":
             can = objects[0]
             success = np.asarray(transition.fluents["pick-up-success"]).reshape(-1)[self.problem.cans.index(can)]
@@ -270,13 +277,19 @@ class Executor:
             blend = s * s * (3.0 - 2.0 * s)
             self._tick(start.with_(**{a: getattr(start, a) + blend * d for a, d in deltas.items()}))
         self.targets = goal
+        self._settle()
+
+    def _settle(self) -> None:
+        """Holds the set-points until the arm and cans are still; at least one tick, so contacts are fresh."""
         waited = 0.0
-        while not self._is_settled():
+        while True:
+            self._tick(self.targets)
+            waited += CONTROL_PERIOD
+            if self._is_settled():
+                return
             if waited >= SETTLE_TIMEOUT:
                 self._settled = False
                 return
-            self._tick(goal)
-            waited += CONTROL_PERIOD
 
     def _tick(self, targets: JointTargets) -> None:
         data, scene = self.data, self.scene
@@ -336,6 +349,17 @@ def compare(step: int, predicted: FluentValues, physical: FluentValues) -> tuple
 def consistency_rate(records: Sequence[StepRecord]) -> float:
     """The fraction of steps at which the mirror agreed (1.0 for no steps)."""
     return sum(r.consistent for r in records) / len(records) if records else 1.0
+
+
+def _move_outcome(action: Action, transition: Transition) -> str:
+    """'applied', or which of a step's moves the domain blocked."""
+    if boolean_parts(action):
+        return "not applied" if not transition.applied else "applied"
+    blocked = [
+        f"move_{axis} blocked" for axis in ("x", "y")
+        if float(action.get(f"move_{axis}", 0.0)) != 0.0 and bool(transition.fluents[f"break_{axis}"])
+    ]
+    return ", ".join(blocked) if blocked else "applied"
 
 
 def _show(value: bool | float) -> str:

@@ -1,0 +1,320 @@
+"""`python -m tamp_mj.run instance=1 --plan reference`: plan, execute in physics with the mirror checking every step, report."""
+
+from __future__ import annotations
+
+import os
+
+# Off-screen rendering needs no display; set before anything imports MuJoCo.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import json  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, Sequence  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from tamp_mj.abstraction import read_fluents  # noqa: E402
+from tamp_mj.errors import StateError, TampError, UsageError  # noqa: E402
+from tamp_mj.executor import Executor, StepRecord, consistency_rate  # noqa: E402
+from tamp_mj.planners import get_planner  # noqa: E402
+from tamp_mj.problem import Problem, load_problem  # noqa: E402
+from tamp_mj.scene import build_scene  # noqa: E402
+
+USAGE = (
+    "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-paper] "
+    "[domain=deterministic|stochastic|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
+    "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
+)
+
+
+@dataclass(frozen=True)
+class Options:
+    """What one run does, as read from the command line."""
+
+    instance: str = "0"
+    domain: str = "deterministic"
+    plan: str = "reference"
+    seed: int = 0
+    render: bool = True
+    out: Path = Path("out")
+    replan: int | None = None
+    stop_at_mismatch: bool = False
+    planner_options: dict[str, Any] = field(default_factory=dict)
+
+
+def parse_args(argv: Sequence[str]) -> Options:
+    """Reads key=value options and `--plan NAME`; UsageError names the offending option."""
+    values: dict[str, str] = {}
+    args = list(argv)
+    while args:
+        arg = args.pop(0)
+        if arg in ("-h", "--help"):
+            raise UsageError("help", USAGE)
+        if arg == "--plan" or arg.startswith("--plan="):
+            if "=" in arg:
+                values["plan"] = arg.split("=", 1)[1]
+            elif args:
+                values["plan"] = args.pop(0)
+            else:
+                raise UsageError("--plan", "needs a planner name")
+        elif "=" in arg and not arg.startswith("-"):
+            key, value = arg.split("=", 1)
+            values[key.strip()] = value.strip()
+        else:
+            raise UsageError(arg, f"expected key=value or --plan NAME; {USAGE}")
+    own = {"instance", "domain", "plan", "seed", "render", "out", "replan", "on_mismatch"}
+    planner_options = {k: _typed(v) for k, v in values.items() if k not in own}
+    replan = _integer("replan", values["replan"], minimum=1) if "replan" in values else None
+    if replan is not None:
+        planner_options["replan"] = replan
+    mismatch = values.get("on_mismatch", "continue")
+    if mismatch not in ("continue", "stop"):
+        raise UsageError("on_mismatch", f"must be continue or stop, got {mismatch!r}")
+    return Options(
+        instance=values.get("instance", "0"),
+        domain=values.get("domain", "deterministic"),
+        plan=values.get("plan", "reference"),
+        seed=_integer("seed", values.get("seed", "0"), minimum=0),
+        render=_boolean("render", values.get("render", "true")),
+        out=Path(values.get("out", "out")),
+        replan=replan,
+        stop_at_mismatch=mismatch == "stop",
+        planner_options=planner_options,
+    )
+
+
+def _integer(key: str, text: str, minimum: int) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise UsageError(key, f"must be an integer, got {text!r}") from None
+    if value < minimum:
+        raise UsageError(key, f"must be at least {minimum}, got {value}")
+    return value
+
+
+def _boolean(key: str, text: str) -> bool:
+    if text.lower() in ("true", "1", "yes"):
+        return True
+    if text.lower() in ("false", "0", "no"):
+        return False
+    raise UsageError(key, f"must be true or false, got {text!r}")
+
+
+def _typed(text: str) -> Any:
+    """A planner option's value: a number or a boolean when it reads as one, else the text."""
+    for convert in (int, float):
+        try:
+            return convert(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text.lower(), text)
+
+
+@dataclass
+class RunResult:
+    """Everything a run measured, as report.json holds it."""
+
+    options: Options
+    problem: Problem
+    records: list[StepRecord]
+    goal_reached: bool
+    goal_reached_in_physics: bool
+    planning_seconds: float
+    physics_seconds: float
+    rendering_seconds: float
+    sim_seconds: float
+    plans: list[dict[str, Any]]
+    stopped_because: str
+    video: Path | None
+
+    @property
+    def success(self) -> bool:
+        """The goal reached, in prediction and in physics, with the mirror agreeing at every step."""
+        return self.goal_reached and self.goal_reached_in_physics and all(r.consistent for r in self.records)
+
+
+def execute(options: Options, log=print) -> RunResult:
+    """Plans, executes in physics (replanning every `replan` steps if asked) and renders; prints a row per step."""
+    problem = load_problem(options.instance, options.domain)
+    planner = get_planner(options.plan)
+    scene = build_scene(problem)
+    recorder = None
+    if options.render:
+        from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
+
+        recorder = VideoRecorder(scene, options.out / "run.mp4", options.out / "frames")
+    executor = Executor(problem, seed=options.seed, scene=scene, observer=recorder)
+    planning, plans, records = 0.0, [], []
+    state, stopped = problem.initial, "the plan ended"
+    log(f"planning with {options.plan} for {problem.name} ...", file=sys.stderr)
+    log(_header())
+    while len(records) < problem.horizon:
+        started = time.perf_counter()
+        result = planner(problem, state, options.seed, dict(options.planner_options))
+        planning += time.perf_counter() - started
+        plans.append({"planner": result.planner, "from_step": len(records), "steps": len(result.actions), "seconds": result.plan_seconds})
+        actions = result.actions[: options.replan] if options.replan else result.actions
+        if not actions:
+            stopped = "the planner returned an empty plan"
+            break
+        for action in actions[: problem.horizon - len(records)]:
+            record = executor.step(action)
+            records.append(record)
+            log(_row(record))
+            if record.goal_reached:
+                break
+            if options.stop_at_mismatch and not record.consistent:
+                break
+        if records and records[-1].goal_reached:
+            stopped = "the goal was reached"
+            break
+        if options.stop_at_mismatch and records and not records[-1].consistent:
+            stopped = "the mirror disagreed (on_mismatch=stop)"
+            break
+        if not options.replan:
+            break
+        try:
+            state = executor.resync()
+        except StateError as error:
+            stopped = f"cannot replan: physics is in no symbolic state ({error})"
+            break
+        log(f"replanning from the physical state after step {len(records) - 1} ...", file=sys.stderr)
+    else:
+        stopped = f"the horizon ({problem.horizon} steps) was reached"
+    rendering = executor.timing.observer
+    if recorder is not None:
+        log(f"finishing the video ({recorder.frames} frames) ...", file=sys.stderr)
+        started = time.perf_counter()
+        recorder.close()
+        rendering += time.perf_counter() - started
+    return RunResult(
+        options=options,
+        problem=problem,
+        records=records,
+        goal_reached=bool(records and records[-1].goal_reached) or (not records and problem.initial.goal_reached()),
+        goal_reached_in_physics=_goal_in_physics(problem, executor),
+        planning_seconds=planning,
+        physics_seconds=executor.timing.physics,
+        rendering_seconds=rendering,
+        sim_seconds=executor.timing.sim,
+        plans=plans,
+        stopped_because=stopped,
+        video=recorder.video if recorder is not None else None,
+    )
+
+
+def _goal_in_physics(problem: Problem, executor: Executor) -> bool:
+    values = read_fluents(executor.scene, executor.data)
+    return any(all(values[f"on-shelf({c}, {s})"] for c in problem.cans) for s in problem.shelves)
+
+
+def _header() -> str:
+    return f"{'step':>4}  {'action':<24} {'outcome':<22} {'arm x':>6} {'arm y':>6}  {'shelf':<6} {'holding':<8} mirror"
+
+
+def _row(record: StepRecord) -> str:
+    p = record.predicted
+    shelf = next((k[len("working-shelf("):-1] for k, v in p.items() if k.startswith("working-shelf(") and v), "?")
+    held = next((k[len("holding("):-1] for k, v in p.items() if k.startswith("holding(") and v), "-")
+    verdict = "agreed" if record.consistent else "DISAGREED: " + "; ".join(
+        f"{m.fluent} predicted {m.predicted:.3g} physics {m.physical:.3g}" if not isinstance(m.predicted, (bool, np.bool_))
+        else f"{m.fluent} predicted {bool(m.predicted)} physics {bool(m.physical)}"
+        for m in record.mismatches
+    )
+    return (
+        f"{record.step:>4}  {record.action:<24} {record.outcome:<22} {p['x_position_a']:>6.2f} {p['y_position_a']:>6.2f}  "
+        f"{shelf:<6} {held:<8} {verdict}"
+    )
+
+
+def summary(result: RunResult) -> str:
+    """The lines printed after the table."""
+    records = result.records
+    consistent = sum(r.consistent for r in records)
+    return "\n".join([
+        f"goal reached: {_yes(result.goal_reached)} (in physics: {_yes(result.goal_reached_in_physics)}); stopped because {result.stopped_because}",
+        f"steps: {len(records)}; mirror agreed at {consistent}/{len(records)} ({100 * consistency_rate(records):.1f} %)",
+        f"wall time: planning {result.planning_seconds:.2f} s, physics {result.physics_seconds:.2f} s "
+        f"({result.sim_seconds:.1f} s simulated), rendering {result.rendering_seconds:.2f} s",
+    ])
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def report(result: RunResult) -> dict[str, Any]:
+    """report.json's content."""
+    o = result.options
+    return {
+        "instance": str(result.problem.instance_path),
+        "instance_name": result.problem.name,
+        "domain": str(result.problem.domain_path),
+        "planner": o.plan,
+        "seed": o.seed,
+        "replan": o.replan,
+        "planner_options": o.planner_options,
+        "goal_reached": result.goal_reached,
+        "goal_reached_in_physics": result.goal_reached_in_physics,
+        "success": result.success,
+        "stopped_because": result.stopped_because,
+        "steps": len(result.records),
+        "consistent_steps": sum(r.consistent for r in result.records),
+        "consistency_rate": consistency_rate(result.records),
+        "wall_seconds": {
+            "planning": result.planning_seconds,
+            "physics": result.physics_seconds,
+            "rendering": result.rendering_seconds,
+        },
+        "simulated_seconds": result.sim_seconds,
+        "plans": result.plans,
+        "video": str(result.video.name) if result.video else None,
+        "records": [
+            {
+                "step": r.step,
+                "action": r.action,
+                "outcome": r.outcome,
+                "consistent": r.consistent,
+                "settled": r.settled,
+                "sim_seconds": r.sim_seconds,
+                "goal_reached": r.goal_reached,
+                "mismatches": [{"fluent": m.fluent, "predicted": m.predicted, "physical": m.physical} for m in r.mismatches],
+                "predicted": r.predicted,
+                "physical": r.physical,
+            }
+            for r in result.records
+        ],
+    }
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    return str(value)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command; 0 when the goal is reached and the mirror always agreed, 1 when not, 2 on bad input."""
+    try:
+        options = parse_args(sys.argv[1:] if argv is None else argv)
+        options.out.mkdir(parents=True, exist_ok=True)
+        result = execute(options)
+    except TampError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
+        return 2
+    print(summary(result))
+    path = options.out / "report.json"
+    path.write_text(json.dumps(report(result), indent=2, default=_json_default))
+    print(f"wrote {path}" + (f" and {result.video}" if result.video else ""), file=sys.stderr)
+    return 0 if result.success else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
