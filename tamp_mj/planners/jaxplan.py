@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
@@ -10,7 +11,7 @@ from tamp_mj.planners.jaxplan_judge import judge
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.planners.jaxplan_skeleton import JaxSkeletonPlan, skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
-from tamp_mj.problem import Problem
+from tamp_mj.problem import Problem, load_problem
 from tamp_mj.symbolic_state import SymbolicState
 
 DEFAULT_CONFIG = "jaxplan"
@@ -23,13 +24,23 @@ PATIENCE = 10
 DEFAULT_INIT = "reference"
 
 
+def _deterministic(problem: Problem) -> Problem:
+    """The problem's deterministic twin: a skeleton is searched without noise, the moves are optimised with it."""
+    return _twin(str(problem.instance_path)) if problem.stochastic else problem
+
+
+@functools.lru_cache(maxsize=8)
+def _twin(instance_path: str) -> Problem:
+    return load_problem(instance_path, "deterministic")
+
+
 def plan_jaxplan(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
 ) -> PlanResult:
     """Plans with skeleton-guided JaxPlan from `state` (the initial state if None)."""
     options = dict(options or {})
     settings = load_settings(options.get("config", DEFAULT_CONFIG)).with_options(options)
-    skeleton = skeleton_from_plan(problem, reference_plan(problem, state), settings.horizon)
+    skeleton = skeleton_from_plan(problem, reference_plan(_deterministic(problem), state), settings.horizon)
     compiled = compiled_planner(problem, settings, plan=lambda s: JaxSkeletonPlan(), tag="skeleton")
     warm = str(options.get("init", DEFAULT_INIT)) == "reference"
     optimised = optimise(

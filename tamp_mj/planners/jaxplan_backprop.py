@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import optax
 from pyRDDLGym_jax.core import logic
@@ -179,14 +180,17 @@ def optimise(
 def plan_actions(compiled: CompiledPlanner, optimised: Optimised, state: SymbolicState | None) -> list[Action]:
     """The optimised plan, one Action per step, booleans thresholded by JaxPlan's own test policy."""
     planner, model = compiled.planner, compiled.problem.model
-    subs = {k: v for k, v in initial_subs(compiled.problem, state).items()}
-    actions: list[Action] = []
+    subs = {k: jnp.asarray(v) for k, v in initial_subs(compiled.problem, state).items()}
     key = jax.random.PRNGKey(0)
-    for step in range(compiled.settings.horizon):
-        lifted = planner.get_action(key, optimised.params, step, subs, optimised.hyperparams)
-        grounded = model.ground_vars_with_values(lifted)
-        actions.append(_sparse(grounded))
-    return actions
+    # A plan's action depends on the step only, so all steps are evaluated at once.
+    lifted = jax.vmap(lambda step: planner.test_policy(key, optimised.params, optimised.hyperparams, step, subs, {}))(
+        jnp.arange(compiled.settings.horizon)
+    )
+    lifted = {name: np.asarray(value) for name, value in lifted.items()}
+    return [
+        _sparse(model.ground_vars_with_values({name: value[step] for name, value in lifted.items()}))
+        for step in range(compiled.settings.horizon)
+    ]
 
 
 def _sparse(grounded: dict[str, Any]) -> Action:

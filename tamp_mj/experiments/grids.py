@@ -1,0 +1,63 @@
+"""The run specs of each experiment, scaled down for a 2-core CPU by default, or the paper's full size."""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+INSTANCES = (0, 1, 2, 3)
+WEIGHTS = (0.005, 0.05, 0.1, 1.0, 10.0)
+LEARNING_RATES = (0.01, 0.1, 1.0)
+PAPER_EPOCHS = (100, 1000, 10000)
+BEST = {"weight": 1.0, "lr": 0.1}
+
+# name -> (grid epochs, batch, deterministic seeds, stochastic seeds, best-config epochs, best seeds, episodes)
+SCALES = {
+    "scaled": ((100,), 32, (0, 1), (0,), 300, (0, 1, 2, 3, 4), 5),
+    "full": (PAPER_EPOCHS, 128, (0, 1, 2, 3, 4), (0, 1, 2, 3, 4), 10000, (0, 1, 2, 3, 4), 20),
+}
+
+
+def paper_grid(scale: str) -> list[dict[str, Any]]:
+    """Vanilla JaxPlan over weight x learning rate x epochs x instance, both domains."""
+    epochs, batch, det_seeds, sto_seeds, *_ = SCALES[scale]
+    specs = []
+    for domain, seeds in (("deterministic", det_seeds), ("stochastic", sto_seeds)):
+        for instance, lr, weight, epoch, seed in itertools.product(INSTANCES, LEARNING_RATES, WEIGHTS, epochs, seeds):
+            specs.append(_paper(instance, domain, weight, lr, epoch, batch, seed))
+    return specs
+
+
+def best_config(scale: str) -> list[dict[str, Any]]:
+    """Vanilla JaxPlan with the paper's best configuration, several seeds per instance and domain."""
+    _, batch, _, _, epochs, seeds, _ = SCALES[scale]
+    return [
+        _paper(instance, domain, BEST["weight"], BEST["lr"], epochs, batch, seed)
+        for domain in ("deterministic", "stochastic") for instance in INSTANCES for seed in seeds
+    ]
+
+
+def ours(scale: str) -> list[dict[str, Any]]:
+    """Skeleton-guided JaxPlan with its default configuration, and its cold-start variant, on both domains."""
+    seeds = SCALES[scale][5]
+    return [
+        {"planner": "jaxplan", "instance": instance, "domain": domain, "seed": seed, "init": init}
+        for init in ("reference", "cold") for domain in ("deterministic", "stochastic")
+        for instance in INSTANCES for seed in seeds
+    ]
+
+
+def episodes(scale: str) -> list[dict[str, Any]]:
+    """Stochastic episodes: ours closed loop (replan every step) and open loop, per instance and seed."""
+    count = SCALES[scale][6]
+    return [
+        {"planner": "jaxplan", "instance": instance, "domain": "stochastic", "seed": seed, "replan": replan}
+        for replan in (1, 0) for instance in INSTANCES for seed in range(count)
+    ]
+
+
+def _paper(instance: int, domain: str, weight: float, lr: float, epochs: int, batch: int, seed: int) -> dict[str, Any]:
+    return {
+        "planner": "jaxplan-paper", "instance": instance, "domain": domain, "weight": weight, "lr": lr,
+        "epochs": epochs, "batch": batch, "horizon": 200, "seed": seed,
+    }

@@ -1,0 +1,49 @@
+"""A sweep's results file: one JSON line per finished run, so an interrupted sweep resumes where it stopped."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+
+def run_key(spec: Mapping[str, Any]) -> str:
+    """The identity of a run: its spec, with keys sorted, as one JSON string."""
+    return json.dumps(dict(spec), sort_keys=True)
+
+
+def read_records(path: Path) -> list[dict[str, Any]]:
+    """Every complete line of a results file; a line cut off by an interruption is skipped."""
+    if not path.is_file():
+        return []
+    records = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return records
+
+
+def done_keys(path: Path) -> set[str]:
+    """The keys of the runs a results file already holds."""
+    return {run_key(record["spec"]) for record in read_records(path) if "spec" in record}
+
+
+def append_record(path: Path, record: Mapping[str, Any]) -> None:
+    """Appends one run's record as a line and flushes it to disk."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("a", encoding="utf-8") as handle:
+        handle.write(json.dumps(dict(record), sort_keys=True) + "\n")
+        handle.flush()
+
+
+def pending(specs: Iterable[Mapping[str, Any]], path: Path) -> list[dict[str, Any]]:
+    """The specs whose runs are not in the results file yet, in order, without duplicates."""
+    done, seen, todo = done_keys(path), set(), []
+    for spec in specs:
+        key = run_key(spec)
+        if key not in done and key not in seen:
+            seen.add(key)
+            todo.append(dict(spec))
+    return todo

@@ -1,0 +1,61 @@
+"""The results page: every figure and table made from a scale's JSONL files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tamp_mj.experiments import figures as F
+from tamp_mj.experiments.records import read_records
+
+
+def _label_deterministic(record) -> str | None:
+    spec = record["spec"]
+    if spec["domain"] != "deterministic":
+        return None
+    return f"jaxplan ({spec['init']} init)" if spec["planner"] == "jaxplan" else "jaxplan-paper (best config)"
+
+
+def _label_stochastic(record) -> str | None:
+    spec = record["spec"]
+    if spec.get("domain") != "stochastic":
+        return None
+    if "replan" in spec:
+        return f"jaxplan closed loop (replan every {spec['replan']})" if spec["replan"] else "jaxplan open loop (episode)"
+    if spec["planner"] == "jaxplan":
+        return f"jaxplan open loop ({spec['init']} init)"
+    return "jaxplan-paper open loop (best config)"
+
+
+def write_report(out: Path, scale: str) -> Path:
+    """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path."""
+    grid = read_records(out / f"paper_{scale}.jsonl")
+    best = read_records(out / f"best_{scale}.jsonl")
+    ours = read_records(out / f"ours_{scale}.jsonl")
+    episodes = read_records(out / f"episodes_{scale}.jsonl")
+    sections = [f"# JaxPlan results ({scale} grid)\n"]
+    if grid:
+        table = F.plan_length_per_weight(grid)
+        F.plot_weight(table, out / f"fig7_weight_{scale}.png")
+        sections += ["## Mean plan length per weight, vanilla JaxPlan (paper Fig. 7; 200 = goal not reached)\n",
+                     F.markdown_weight_table(table), f"\n![Fig. 7](fig7_weight_{scale}.png)\n"]
+        per_instance = F.success_per_instance(grid, lambda r: f"{r['spec']['domain']}, all grid configs")
+        sections += ["## Vanilla JaxPlan over the whole grid: runs that reached the goal\n",
+                     F.markdown_instance_table(per_instance), ""]
+    deterministic = best + ours
+    if deterministic:
+        table = F.success_per_instance(deterministic, _label_deterministic)
+        steps = F.mean_steps_per_instance(deterministic, _label_deterministic)
+        F.plot_instances(table, out / f"fig8_instances_{scale}.png", "Deterministic: success per instance (paper Fig. 8)")
+        sections += ["## Deterministic: success per instance (paper Fig. 8), mean steps of the successful plans\n",
+                     F.markdown_instance_table(table, steps), f"\n![Fig. 8](fig8_instances_{scale}.png)\n"]
+    stochastic = best + ours + episodes
+    if stochastic:
+        table = F.success_per_instance(stochastic, _label_stochastic)
+        steps = F.mean_steps_per_instance(stochastic, _label_stochastic)
+        F.plot_instances(table, out / f"stochastic_{scale}.png", "Stochastic: success per instance")
+        sections += ["## Stochastic: success per instance (open loop = plan once and execute)\n",
+                     F.markdown_instance_table(table, steps), f"\n![stochastic](stochastic_{scale}.png)\n"]
+    path = out / f"results_{scale}.md"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(sections) + "\n", encoding="utf-8")
+    return path
