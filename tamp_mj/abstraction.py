@@ -146,8 +146,11 @@ def read_fluents(scene: "Scene", data: mujoco.MjData) -> FluentValues:
 
 def read_state(scene: "Scene", data: mujoco.MjData) -> SymbolicState:
     """The symbolic state that physics is in; StateError if it is in none (a fallen can, no working shelf)."""
-    problem = scene.problem
-    values = read_fluents(scene, data)
+    return state_of(scene.problem, read_fluents(scene, data))
+
+
+def state_of(problem: Problem, values: FluentValues) -> SymbolicState:
+    """The symbolic state with these fluent values; StateError if they describe none."""
     working = [s for s in problem.shelves if values[f"working-shelf({s})"]]
     if len(working) != 1:
         raise StateError(f"working-shelf: the arm's height matches {len(working)} shelves, not one")
@@ -160,8 +163,10 @@ def read_state(scene: "Scene", data: mujoco.MjData) -> SymbolicState:
         if (can in held) == bool(places) or len(places) > 1:
             where = "held and on a shelf" if places else "neither held nor standing on a shelf"
             raise StateError(f"on-shelf({can}, ?s): {can} is {where}")
-        cans[can] = CanState(places[0] if places else None, values[f"x_position_c({can})"], values[f"y_position_c({can})"])
-    return SymbolicState(values["x_position_a"], values["y_position_a"], working[0], held[0] if held else None, cans)
+        cans[can] = CanState(places[0] if places else None, float(values[f"x_position_c({can})"]), float(values[f"y_position_c({can})"]))
+    return SymbolicState(
+        float(values["x_position_a"]), float(values["y_position_a"]), working[0], held[0] if held else None, cans
+    )
 
 
 def is_upright(data: mujoco.MjData, body: int) -> bool:

@@ -18,6 +18,7 @@ from tamp_mj.abstraction import (
     open_grip,
     read_fluents,
     read_state,
+    state_of,
 )
 from tamp_mj.actions import Action, boolean_parts, describe, split
 from tamp_mj.errors import PhysicsError
@@ -179,8 +180,18 @@ class Executor:
         return read_state(self.scene, self.data)
 
     def resync(self) -> SymbolicState:
-        """Makes the prediction start from where physics is, for replanning; returns that state."""
-        state = self.read_state()
+        """Makes the prediction start from where physics is, for replanning; returns that state.
+
+        Fluents on which the mirror agreed keep their predicted values: physics matches them within
+        tolerance, and an exact planner must not chase sub-millimetre servo noise (a tip 0.0005
+        units behind a can it touched would make it back off and realign). Every fluent on which
+        physics disagreed takes the physical value."""
+        values = read_fluents(self.scene, self.data)
+        if self.records:
+            last = self.records[-1]
+            disagreed = {m.fluent for m in compare(last.step, last.predicted, values)}
+            values = {name: (value if name in disagreed else last.predicted[name]) for name, value in values.items()}
+        state = state_of(self.problem, values)
         self.simulator.set_state(state)
         return state
 

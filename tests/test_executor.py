@@ -130,3 +130,16 @@ def test_the_executor_is_deterministic_given_a_seed(instance0_stochastic):
     runs = [[r.physical for r in Executor(instance0_stochastic, seed=5).run(plan)] for _ in range(2)]
     assert runs[0] == runs[1]
     assert np.isfinite([v for step in runs[0] for v in step.values() if not isinstance(v, bool)]).all()
+
+
+def test_resync_keeps_agreeing_fluents_as_predicted_and_takes_disagreeing_ones_from_physics(instance0):
+    executor = Executor(instance0)
+    executor.step(HAND_PLAN[0])
+    address = executor.model.jnt_qposadr[executor.model.joint("can_c1").id]
+    executor.data.qpos[address] += 2 * METRES_PER_UNIT
+    mujoco.mj_forward(executor.model, executor.data)
+    executor.step(HAND_PLAN[1])
+    state = executor.resync()
+    assert state.arm_x == 2.0 and state.cans["c0"].x == 2.0  # agreed: exactly the prediction
+    assert state.cans["c1"].x == pytest.approx(6.0, abs=0.05)  # disagreed: where physics has it
+    assert executor.simulator.state == state
