@@ -64,16 +64,20 @@ def test_the_reference_plan_of_a_stochastic_problem_is_its_deterministic_plan(in
 
 
 def test_an_unsolvable_instance_raises_a_planning_error(tmp_path):
-    # One shelf per can and shelves too crowded to take another can: a 2 x 2
-    # shelf with one 1.5-wide can on each.
+    # Two 1.6 x 1.6 shelves, each filled by one 1.5-wide can: neither takes another.
     text = load_problem(0).instance_path.read_text()
-    text = text.replace("MAX_X = 10.0; MAX_Y = 10.0;", "MAX_X = 1.6; MAX_Y = 1.6;")
-    text = text.replace("SIZE_X_c(c0) = 1.0; SIZE_Y_c(c0) = 1.0;", "SIZE_X_c(c0) = 1.5; SIZE_Y_c(c0) = 1.5;")
-    text = text.replace("SIZE_X_c(c1) = 1.0; SIZE_Y_c(c1) = 1.0;", "SIZE_X_c(c1) = 1.5; SIZE_Y_c(c1) = 1.5;")
-    text = text.replace("can : {c0, c1, c2};", "can : {c0, c1};").replace("SIZE_X_c(c2) = 1.0; SIZE_Y_c(c2) = 1.0;", "")
-    text = text.replace("x_position_c(c0) = 2.0; y_position_c(c0) = 2.0;", "x_position_c(c0) = 0.0; y_position_c(c0) = 0.0;")
-    text = text.replace("x_position_c(c1) = 4.0; y_position_c(c1) = 7.0;", "x_position_c(c1) = 0.0; y_position_c(c1) = 0.0;")
-    text = text.replace("on-shelf(c2, s2) = true; x_position_c(c2) = 1.0; y_position_c(c2) = 7.0;", "")
+    for old, new in [
+        ("MAX_X = 10.0; MIN_Y = 0.0; MAX_Y = 10.0;", "MAX_X = 1.6; MIN_Y = 0.0; MAX_Y = 1.6;"),
+        ("SIZE_X_c(c0) = 1.0; SIZE_Y_c(c0) = 1.0;", "SIZE_X_c(c0) = 1.5; SIZE_Y_c(c0) = 1.5;"),
+        ("SIZE_X_c(c1) = 1.0; SIZE_Y_c(c1) = 1.0;", "SIZE_X_c(c1) = 1.5; SIZE_Y_c(c1) = 1.5;"),
+        ("SIZE_X_c(c2) = 1.0; SIZE_Y_c(c2) = 1.0;", ""),
+        ("can : {c0, c1, c2};", "can : {c0, c1};"),
+        ("x_position_c(c0) = 2.0; y_position_c(c0) = 2.0;", "x_position_c(c0) = 0.0; y_position_c(c0) = 0.0;"),
+        ("x_position_c(c1) = 4.0; y_position_c(c1) = 7.0;", "x_position_c(c1) = 0.0; y_position_c(c1) = 0.0;"),
+        ("on-shelf(c2, s2) = true; x_position_c(c2) = 1.0; y_position_c(c2) = 7.0;", ""),
+    ]:
+        assert old in text
+        text = text.replace(old, new)
     path = tmp_path / "crowded.rddl"
     path.write_text(text)
     with pytest.raises(PlanningError, match="no free place"):
