@@ -33,8 +33,10 @@ def done_keys(path: Path) -> set[str]:
 def append_record(path: Path, record: Mapping[str, Any]) -> None:
     """Appends one run's record as a line and flushes it to disk."""
     path.parent.mkdir(parents=True, exist_ok=True)
+    # A line cut off by an interruption must not swallow the next record.
+    torn = path.is_file() and path.stat().st_size > 0 and not path.read_bytes().endswith(b"\n")
     with path.open("a", encoding="utf-8") as handle:
-        handle.write(json.dumps(dict(record), sort_keys=True) + "\n")
+        handle.write(("\n" if torn else "") + json.dumps(dict(record), sort_keys=True) + "\n")
         handle.flush()
 
 

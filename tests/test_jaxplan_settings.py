@@ -1,0 +1,69 @@
+"""The JaxPlan configs, the planning variant of the domain and the skeleton: no compiling needed."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+
+from tamp_mj.errors import PlanningError
+from tamp_mj.planners.jaxplan_cache import cache_dir
+from tamp_mj.planners.jaxplan_settings import load_settings
+from tamp_mj.planners.jaxplan_skeleton import skeleton_from_plan
+from tamp_mj.planners.reference import reference_plan
+from tamp_mj.rddl_files import RDDL_DIR
+
+
+def test_the_paper_config_is_the_papers_best_with_straight_through_and_pgpe_off():
+    settings = load_settings("jaxplan_paper")
+    assert (settings.weight, settings.learning_rate, settings.epochs) == (1.0, 0.1, 10000)
+    assert (settings.horizon, settings.batch_size) == (200, 128)
+    assert not settings.straight_through and not settings.pgpe and not settings.surrogate
+    assert settings.policy == "JaxStraightLinePlan"
+    assert settings.train_seconds >= 1e6, "the paper ran all its epochs; JaxPlan 3.1 stops after 120 s by default"
+
+
+def test_options_override_a_config_and_keep_their_types():
+    settings = load_settings("jaxplan_paper").with_options({"weight": "0.05", "epochs": "7", "pgpe": "true", "other": 1})
+    assert settings.weight == 0.05 and settings.epochs == 7 and settings.pgpe is True
+
+
+def test_an_unknown_config_names_the_ones_that_exist():
+    with pytest.raises(PlanningError, match="jaxplan_paper"):
+        load_settings("no_such_config")
+
+
+def test_the_compilation_cache_follows_its_environment_variable(monkeypatch, tmp_path):
+    monkeypatch.setenv("TAMP_MJ_JAX_CACHE", str(tmp_path / "cache"))
+    assert cache_dir() == tmp_path / "cache"
+
+
+@pytest.mark.parametrize("name", ["domain.rddl", "domain_stochastic.rddl"])
+def test_the_planning_variant_is_the_domain_word_for_word_except_its_reward(name):
+    def body(text: str) -> str:
+        text = re.sub(r"//.*", "", text)
+        text = re.sub(r"PROGRESS_WEIGHT\s*:[^;]*;", "", text)
+        text = re.sub(r"reward\s*=.*?;\s*termination", "termination", text, flags=re.S)
+        return " ".join(text.split())
+
+    original = (RDDL_DIR / name).read_text()
+    variant = (RDDL_DIR / f"planning_{name}").read_text()
+    assert body(variant) == body(original)
+    assert "PROGRESS_WEIGHT * (extend-conditions" in variant
+
+
+def test_a_skeleton_keeps_the_plans_boolean_actions_and_frees_a_move_before_each_grasp(instance0):
+    plan = reference_plan(instance0)
+    skeleton = skeleton_from_plan(instance0, plan, horizon=30)
+    booleans = sum(int(v.sum()) for v in skeleton.booleans.values())
+    assert booleans == sum(any(isinstance(x, bool) for x in a.values()) for a in plan)
+    assert skeleton.booleans["pick-up"].shape == (30, len(instance0.cans))
+    for step in np.flatnonzero(skeleton.booleans["pick-up"].sum(axis=1) + skeleton.booleans["put-down"].sum(axis=1)):
+        assert skeleton.free[step - 1] == 1.0
+    assert skeleton.free[skeleton.length:].sum() == 0
+
+
+def test_a_skeleton_longer_than_the_horizon_is_refused(instance0):
+    with pytest.raises(PlanningError, match="horizon"):
+        skeleton_from_plan(instance0, reference_plan(instance0), horizon=3)
