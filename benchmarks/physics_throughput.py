@@ -26,7 +26,8 @@ from tamp_mj.scene import build_scene  # noqa: E402
 
 
 def executed(problem, plan, render: bool) -> dict[str, float]:
-    """One execution of the plan; wall time covers physics, reading back and (if asked) rendering."""
+    """One execution of the plan; wall time covers physics, reading back and (if asked) rendering,
+    not building the scene or pyRDDLGym's simulator."""
     scene = build_scene(problem)
     recorder = None
     with tempfile.TemporaryDirectory() as folder:
@@ -34,8 +35,9 @@ def executed(problem, plan, render: bool) -> dict[str, float]:
             from tamp_mj.render import VideoRecorder
 
             recorder = VideoRecorder(scene, Path(folder) / "run.mp4", Path(folder) / "frames")
-        started = time.perf_counter()
         executor = Executor(problem, scene=scene, observer=recorder)
+        steps_before, sim_before = executor.timing.physics_steps, executor.data.time
+        started = time.perf_counter()
         records = executor.run(plan)
         if recorder is not None:
             recorder.close()
@@ -43,8 +45,8 @@ def executed(problem, plan, render: bool) -> dict[str, float]:
     assert records[-1].goal_reached and all(r.consistent for r in records)
     return {
         "plan_steps": len(records),
-        "physics_steps": executor.timing.physics_steps,
-        "sim": executor.data.time,
+        "physics_steps": executor.timing.physics_steps - steps_before,
+        "sim": executor.data.time - sim_before,
         "wall": wall,
     }
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import imageio.v2 as imageio
 import numpy as np
 
@@ -34,8 +36,14 @@ def test_the_video_has_a_frame_per_frame_period_and_its_frames_are_not_blank(ins
     assert imageio.imread(keys[0]).shape == (HEIGHT, 2 * WIDTH, 3)
 
 
-def test_the_symbolic_drawing_shows_the_arm_in_black_and_cans_in_red(instance0):
-    image = draw_state(instance0, instance0.initial, "start", 300, 150).astype(int)
-    red = (image[..., 0] > 150) & (image[..., 1] < 80) & (image[..., 2] < 80)
-    black = image.sum(axis=-1) < 40
-    assert red.sum() > 20 and black.sum() > 20
+def test_the_symbolic_drawing_shows_cans_in_red_and_an_arm_in_black_as_deep_as_it_reaches(instance0):
+    def colours(state):
+        image = draw_state(instance0, state, "", 300, 150).astype(int)
+        red = (image[..., 0] > 150) & (image[..., 1] < 80) & (image[..., 2] < 80)
+        return red.sum(), (image.sum(axis=-1) < 40).sum()
+
+    safe = instance0.initial
+    red, black_safe = colours(safe)
+    _, black_deep = colours(replace(safe, arm_y=8.0))
+    assert red > 20
+    assert black_deep > black_safe + 50  # a longer black bar
