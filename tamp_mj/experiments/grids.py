@@ -11,9 +11,12 @@ LEARNING_RATES = (0.01, 0.1, 1.0)
 PAPER_EPOCHS = (100, 1000, 10000)
 BEST = {"weight": 1.0, "lr": 0.1}
 
+# The acceptance test of our planner: every instance in at least 4 of these 5 seeds.
+OUR_SEEDS = (0, 1, 2, 3, 4)
+
 # name -> (grid epochs, batch, deterministic seeds, stochastic seeds, best-config epochs, best seeds, episodes)
 SCALES = {
-    "scaled": ((100,), 32, (0, 1), (0,), 300, (0, 1, 2, 3, 4), 5),
+    "scaled": ((100,), 32, (0,), (0,), 300, (0, 1, 2), 3),
     "full": (PAPER_EPOCHS, 128, (0, 1, 2, 3, 4), (0, 1, 2, 3, 4), 10000, (0, 1, 2, 3, 4), 20),
 }
 
@@ -39,7 +42,7 @@ def best_config(scale: str) -> list[dict[str, Any]]:
 
 def ours(scale: str) -> list[dict[str, Any]]:
     """Skeleton-guided JaxPlan with its default configuration, and its cold-start variant, on both domains."""
-    seeds = SCALES[scale][5]
+    seeds = OUR_SEEDS
     return [
         {"planner": "jaxplan", "instance": instance, "domain": domain, "seed": seed, "init": init}
         for init in ("reference", "cold") for domain in ("deterministic", "stochastic")

@@ -13,6 +13,19 @@ from tamp_mj.symbolic_state import SymbolicState
 
 DEFAULT_CONFIG = "jaxplan_paper"
 
+# The last plan of each compiled planner, to warm-start the next replanning call.
+_last_params: dict[int, Any] = {}
+
+
+def _warm_start(compiled, executed: int) -> Any:
+    """The previous plan advanced past the `executed` steps already run, as JaxPlan's online controller does."""
+    params = _last_params.get(id(compiled))
+    if params is None:
+        return None
+    for _ in range(executed):
+        params = compiled.planner.plan.guess_next_epoch(params)
+    return params
+
 
 def plan_jaxplan_paper(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
@@ -21,7 +34,10 @@ def plan_jaxplan_paper(
     options = dict(options or {})
     settings = load_settings(options.get("config", DEFAULT_CONFIG)).with_options(options)
     compiled = compiled_planner(problem, settings)
-    optimised = optimise(compiled, state, seed, progress=bool(options.get("progress", True)))
+    replan = int(options.get("replan", 0))
+    guess = _warm_start(compiled, replan) if replan and state is not None else None
+    optimised = optimise(compiled, state, seed, guess=guess, progress=bool(options.get("progress", True)))
+    _last_params[id(compiled)] = optimised.params
     actions = plan_actions(compiled, optimised, state)
     verdict = judge(problem, actions, state, seed)
     # Steps after the goal never run: the episode terminates there.
