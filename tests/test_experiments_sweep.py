@@ -57,3 +57,22 @@ def test_the_report_writes_its_figures_and_tables(tmp_path):
     page = write_report(tmp_path, "scaled")
     assert (tmp_path / "fig7_weight_scaled.png").stat().st_size > 0
     assert "200.0 (1)" in page.read_text()
+
+
+def fake_planner(problem, state, seed, options):
+    from tamp_mj.actions import move
+    from tamp_mj.planners.base import PlanResult
+
+    return PlanResult("fake", [move(dx=0.5)] * 3, 0.0)
+
+
+def test_a_closed_loop_episode_replans_every_k_steps_and_an_open_loop_one_plans_once(monkeypatch):
+    from tamp_mj.experiments.closed_loop import run_episode
+    from tamp_mj.planners import PLANNERS
+
+    monkeypatch.setitem(PLANNERS, "fake", "test_experiments_sweep:fake_planner")
+    spec = {"planner": "fake", "instance": 0, "domain": "stochastic", "seed": 0}
+    closed = run_episode({**spec, "replan": 2})
+    assert not closed["success"] and closed["plans"] == 100 and closed["steps"] == 200
+    opened = run_episode({**spec, "replan": 0})
+    assert not opened["success"] and opened["plans"] == 1
