@@ -80,8 +80,11 @@ def main() -> None:
     args = parser.parse_args()
     problem = load_problem(args.instance)
     plan = reference_plan(problem)
-    plain = [executed(problem, plan, render=False) for _ in range(args.runs)]
-    stepping = [raw(problem, plain[0]["physics_steps"]) for _ in range(args.runs)]
+    plain, stepping = [], []
+    # Interleaved, so that both see the same load on a shared machine.
+    for _ in range(args.runs):
+        plain.append(executed(problem, plan, render=False))
+        stepping.append(raw(problem, plain[0]["physics_steps"]))
     rendered = [executed(problem, plan, render=True) for _ in range(args.render_runs)]
     timestep_ms = build_scene(problem).model.opt.timestep * 1000
     print(f"instance {problem.name}: reference plan of {len(plan)} steps, {plain[0]['sim']:.1f} s simulated, "
