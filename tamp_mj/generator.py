@@ -36,10 +36,9 @@ class GeneratorSpec:
 
 def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple[int, Rect]]:
     """A shelf index and a non-overlapping footprint per can; at least two shelves get cans."""
-    while True:
-        shelves = rng.integers(0, spec.n_shelves, size=spec.n_cans)
-        if spec.n_cans < 2 or len(set(shelves.tolist())) > 1:
-            break
+    shelves = rng.integers(0, spec.n_shelves, size=spec.n_cans)
+    if len(set(shelves.tolist())) == 1:
+        shelves[rng.integers(spec.n_cans)] = (shelves[0] + rng.integers(1, spec.n_shelves)) % spec.n_shelves
     placed: list[tuple[int, Rect]] = []
     for shelf in shelves.tolist():
         # Cans at least as wide as the arm can always be reached centred.
@@ -59,8 +58,10 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
 
 def instance_text(seed: int, spec: GeneratorSpec) -> str:
     """The RDDL text of the random instance for `seed`."""
-    if spec.n_shelves < 1 or spec.n_cans < 1:
-        raise InstanceError("<generated>", "n_shelves", "an instance needs at least one shelf and one can")
+    if spec.n_shelves < 2 or spec.n_cans < 2:
+        raise InstanceError(
+            "<generated>", "n_shelves", "needs at least two shelves and two cans, or the instance starts at its goal"
+        )
     if spec.can_size[0] < spec.arm_width:
         raise InstanceError("<generated>", "can_size", "cans narrower than the arm cannot always be picked up")
     rng = np.random.default_rng(seed)
@@ -116,15 +117,18 @@ def generate_instance(seed: int, path: str | Path, spec: GeneratorSpec = Generat
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m tamp_mj.generator --seed 3 --shelves 3 --cans 4 --out instance.rddl`."""
+    """`python -m tamp_mj.generator --seed 3 --shelves 3 --cans 4 --can-size 1 1.5 --out instance.rddl`."""
     parser = argparse.ArgumentParser(prog="python -m tamp_mj.generator", description=__doc__)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--shelves", type=int, default=2)
     parser.add_argument("--cans", type=int, default=3)
     parser.add_argument("--shelf-size", type=float, default=10.0)
+    parser.add_argument("--can-size", type=float, nargs=2, default=(1.0, 1.5), metavar=("MIN", "MAX"))
     parser.add_argument("--out", type=Path, required=True, help="the .rddl file to write")
     args = parser.parse_args(argv)
-    spec = GeneratorSpec(n_shelves=args.shelves, n_cans=args.cans, shelf_size=args.shelf_size)
+    spec = GeneratorSpec(
+        n_shelves=args.shelves, n_cans=args.cans, shelf_size=args.shelf_size, can_size=tuple(args.can_size)
+    )
     try:
         print(generate_instance(args.seed, args.out, spec))
     except TampError as error:

@@ -30,10 +30,22 @@ def test_generated_cans_keep_apart_and_use_several_shelves(tmp_path, seed):
 
 def test_a_request_too_crowded_for_the_shelves_is_an_instance_error(tmp_path):
     with pytest.raises(InstanceError, match="cannot place"):
-        generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=1, n_cans=40, shelf_size=5.0))
+        generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=2, n_cans=80, shelf_size=5.0))
+
+
+def test_a_single_shelf_is_refused_since_it_starts_at_the_goal(tmp_path):
+    with pytest.raises(InstanceError, match="at least two shelves"):
+        generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=1, n_cans=3))
 
 
 def test_the_generator_command_writes_a_loadable_instance(tmp_path, capsys):
     out = tmp_path / "cli.rddl"
-    assert main(["--seed", "3", "--shelves", "4", "--cans", "2", "--out", str(out)]) == 0
-    assert len(load_problem(out).shelves) == 4
+    assert main(["--seed", "3", "--shelves", "4", "--cans", "2", "--can-size", "1.2", "1.3", "--out", str(out)]) == 0
+    problem = load_problem(out)
+    assert len(problem.shelves) == 4
+    assert all(1.2 <= size <= 1.3 for sizes in problem.can_sizes.values() for size in sizes)
+
+
+def test_the_generator_command_reports_an_impossible_request(tmp_path, capsys):
+    assert main(["--shelves", "2", "--cans", "80", "--shelf-size", "4", "--out", str(tmp_path / "x.rddl")]) == 2
+    assert "cannot place 80 cans" in capsys.readouterr().err
