@@ -88,3 +88,15 @@ def test_plans_are_readable(instance0):
     assert [A.describe(a) for a in reference_plan(instance0)[:4]] == [
         "move(2, 0)", "extend-to-shelf", "move(0, 2)", "pick-up(c0)",
     ]
+
+
+@pytest.mark.parametrize("instance", [0, 1, 3])
+def test_replanning_after_every_step_takes_no_more_steps_than_the_plan(instance):
+    problem = load_problem(instance)
+    sim = Simulator(problem)
+    length = len(reference_plan(problem))
+    for step in range(length):
+        transition = sim.step(reference_plan(problem, sim.state)[0], strict=True)
+        if transition.goal_reached:
+            break
+    assert transition.goal_reached and step + 1 == length

@@ -58,15 +58,22 @@ class _PlanBuilder:
         if abs(dx) > 1e-12:
             self.do(A.move(dx=dx))
 
+    def on_shelf(self, shelf: str) -> bool:
+        """Whether the arm is already extended onto `shelf`."""
+        return self.state.working_shelf == shelf and self.state.arm_y >= self.problem.bounds.y0
+
     def fetch(self, can: str) -> None:
         """Picks `can` up from the front, the tip touching it, and leaves the shelf with it."""
         problem, can_state = self.problem, self.state.cans[can]
-        self.to_shelf(can_state.shelf)
         size_x, _ = problem.can_sizes[can]
         arm_x = can_state.x + 0.5 * size_x - 0.5 * problem.arm_width
         arm_x = float(np.clip(arm_x, problem.bounds.x0, problem.bounds.x1 - problem.arm_width))
-        self.align(arm_x)
-        self.do(A.extend())
+        # Already in front of the can (as when replanning mid-plan): go straight on.
+        if not (self.on_shelf(can_state.shelf) and abs(self.state.arm_x - arm_x) < 1e-9
+                and self.state.arm_y <= can_state.y):
+            self.to_shelf(can_state.shelf)
+            self.align(arm_x)
+            self.do(A.extend())
         depth = can_state.y - self.state.arm_y
         if depth > 1e-12:
             self.do(A.move(dy=depth))
@@ -76,16 +83,23 @@ class _PlanBuilder:
     def deliver(self, shelf: str) -> None:
         """Takes the held can to `shelf`, puts it at the cheapest free place, and leaves the shelf."""
         can = self.state.held_can
-        self.to_shelf(shelf)
-        arm_x, depth = self._placement(can, shelf)
-        self.align(arm_x)
-        self.do(A.extend())
-        if depth > 1e-12:
-            self.do(A.move(dy=depth))
+        place = None
+        if self.on_shelf(shelf):  # replanning mid-plan: try the column the arm is in
+            place = self._placement(can, shelf, self.state.arm_y, [self.state.arm_x])
+        if place is None:
+            self.to_shelf(shelf)
+            bounds = self.problem.bounds
+            place = self._placement(can, shelf, bounds.y0, _grid(bounds.x0, bounds.x1 - self.problem.arm_width, self.state.arm_x))
+            if place is None:
+                raise PlanningError(f"reference planner: no free place for {can} on shelf {shelf}")
+            self.align(place[0])
+            self.do(A.extend())
+        if place[1] > 1e-12:
+            self.do(A.move(dy=place[1]))
         self.do(A.put_down(can))
 
-    def _placement(self, can: str, shelf: str) -> tuple[float, float]:
-        """The arm's x and the depth to advance after extending, for a free place whose path is clear."""
+    def _placement(self, can: str, shelf: str, tip_y: float, columns: list[float]) -> tuple[float, float] | None:
+        """The arm's x and how far to advance from `tip_y` for the cheapest free place with a clear path."""
         problem, state = self.problem, self.state
         bounds, width = problem.bounds, problem.arm_width
         size_x, size_y = problem.can_sizes[can]
@@ -93,26 +107,24 @@ class _PlanBuilder:
         offset_y = state.cans[can].y - state.arm_y
         others = [problem.can_rect(c, state) for c in state.cans_on(shelf)]
         best: tuple[tuple[float, ...], float, float] | None = None
-        for arm_x in _grid(bounds.x0, bounds.x1 - width, state.arm_x):
+        for arm_x in columns:
             can_x = arm_x + offset_x
-            for depth in _grid(0.0, bounds.y1 - bounds.y0, 0.0):
-                can_y = bounds.y0 + offset_y + depth
+            for depth in _grid(0.0, bounds.y1 - tip_y, 0.0):
+                can_y = tip_y + offset_y + depth
                 spot = footprint(can_x, can_y, size_x, size_y)
                 if not spot.inside(bounds):
                     break
                 gap = PLACEMENT_CLEARANCE
                 swept = (
-                    Rect(can_x - gap, bounds.y0 + offset_y, can_x + size_x + gap, can_y + size_y + gap),
-                    Rect(arm_x, bounds.y0, arm_x + width, bounds.y0 + depth),
+                    Rect(can_x - gap, tip_y + offset_y, can_x + size_x + gap, can_y + size_y + gap),
+                    Rect(arm_x, bounds.y0, arm_x + width, tip_y + depth),
                 )
                 if any(r.overlaps(o) for r in swept for o in others):
                     break  # deeper places in this column are behind the same obstacle
                 cost = (abs(arm_x - state.arm_x) > 1e-12, depth > 1e-12, abs(arm_x - state.arm_x), depth)
                 if best is None or cost < best[0]:
                     best = (cost, arm_x, depth)
-        if best is None:
-            raise PlanningError(f"reference planner: no free place for {can} on shelf {shelf}")
-        return best[1], best[2]
+        return None if best is None else (best[1], best[2])
 
 
 def _grid(low: float, high: float, first: float) -> list[float]:
