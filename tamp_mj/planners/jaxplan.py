@@ -23,6 +23,11 @@ PATIENCE = 10
 # near zero, so JaxPlan must find every move by itself (it does on instances 0 and 2 only).
 DEFAULT_INIT = "reference"
 
+# In the stochastic domain a move lands with noise of standard deviation 1: a
+# replanning loop that chased the exact target would never stop moving. A
+# correction this small is skipped, since the pick-up window is 1 wide.
+STOCHASTIC_TOLERANCE = 0.4
+
 
 def _deterministic(problem: Problem) -> Problem:
     """The problem's deterministic twin: a skeleton is searched without noise, the moves are optimised with it."""
@@ -40,7 +45,8 @@ def plan_jaxplan(
     """Plans with skeleton-guided JaxPlan from `state` (the initial state if None)."""
     options = dict(options or {})
     settings = load_settings(options.get("config", DEFAULT_CONFIG)).with_options(options)
-    skeleton = skeleton_from_plan(problem, reference_plan(_deterministic(problem), state), settings.horizon)
+    tolerance = float(options.get("tolerance", STOCHASTIC_TOLERANCE if problem.stochastic else 0.0))
+    skeleton = skeleton_from_plan(problem, reference_plan(_deterministic(problem), state), settings.horizon, tolerance)
     compiled = compiled_planner(problem, settings, plan=lambda s: JaxSkeletonPlan(), tag="skeleton")
     warm = str(options.get("init", DEFAULT_INIT)) == "reference"
     optimised = optimise(
