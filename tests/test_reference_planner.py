@@ -59,8 +59,11 @@ def test_the_reference_plan_starts_from_a_given_state(instance0):
     assert [sim.step(a).reward for a in rest][-1] == 1.0
 
 
-def test_the_reference_plan_of_a_stochastic_problem_is_its_deterministic_plan(instance0, instance0_stochastic):
-    assert reference_plan(instance0_stochastic) == reference_plan(instance0)
+def test_a_stochastic_problem_gets_a_plan_that_solves_its_deterministic_twin(instance0, instance0_stochastic):
+    plan = reference_plan(instance0_stochastic)
+    assert plan != reference_plan(instance0)  # it stops mid-reach instead of touching the can
+    rewards = rewards_in_pyrddlgym(instance0, plan)
+    assert rewards[-1] == 1.0 and len(plan) == len(reference_plan(instance0))
 
 
 def test_an_unsolvable_instance_raises_a_planning_error(tmp_path):
@@ -100,3 +103,16 @@ def test_replanning_after_every_step_takes_no_more_steps_than_the_plan(instance)
         if transition.goal_reached:
             break
     assert transition.goal_reached and step + 1 == length
+
+
+@pytest.mark.parametrize("instance", [0, 3])
+def test_replanning_every_step_reaches_the_goal_in_the_stochastic_domain(instance):
+    problem = load_problem(instance, "stochastic")
+    reached = 0
+    for seed in range(5):
+        sim = Simulator(problem, seed=seed)
+        for _ in range(problem.horizon):
+            if sim.step(reference_plan(problem, sim.state)[0]).goal_reached:
+                reached += 1
+                break
+    assert reached == 5

@@ -23,13 +23,19 @@ PLACEMENT_STEP = 0.5
 # pads beside a can: a placed can keeps this gap to its neighbours.
 PLACEMENT_CLEARANCE = 0.5
 
+# In the stochastic domain a move lands within about one unit of its aim, so
+# exact alignment never happens: a pose is accepted if the arm's centre line
+# crosses the can away from its edges by this fraction of the can's width.
+TOLERANT_MARGIN = 0.2
+
 
 class _PlanBuilder:
     """Emits actions one at a time into a strict simulator, so every step is known to apply."""
 
-    def __init__(self, simulator: Simulator) -> None:
+    def __init__(self, simulator: Simulator, tolerant: bool) -> None:
         self.simulator = simulator
         self.problem = simulator.problem
+        self.tolerant = tolerant
         self.actions: list[Action] = []
 
     @property
@@ -42,6 +48,14 @@ class _PlanBuilder:
         except PreconditionError as error:
             raise PlanningError(f"reference planner: step {len(self.actions)} {error.action}: {error.reason}") from error
         self.actions.append(action)
+
+    def attempt(self, action: Action) -> bool:
+        """Does `action` if it applies; otherwise changes nothing and says so."""
+        try:
+            self.do(action)
+        except PlanningError:
+            return False
+        return True
 
     def to_safe_position(self) -> None:
         if self.state.arm_y >= self.problem.bounds.y0:
@@ -62,21 +76,34 @@ class _PlanBuilder:
         """Whether the arm is already extended onto `shelf`."""
         return self.state.working_shelf == shelf and self.state.arm_y >= self.problem.bounds.y0
 
+    def in_front_of(self, can: str, arm_x: float) -> bool:
+        """Whether the arm's x is good for picking `can`: exactly `arm_x`, or anywhere safely over the can when tolerant."""
+        if not self.tolerant:
+            return abs(self.state.arm_x - arm_x) < 1e-9
+        size_x, _ = self.problem.can_sizes[can]
+        centre = self.state.arm_x + 0.5 * self.problem.arm_width
+        low = self.state.cans[can].x + TOLERANT_MARGIN * size_x
+        return low <= centre <= self.state.cans[can].x + (1.0 - TOLERANT_MARGIN) * size_x
+
     def fetch(self, can: str) -> None:
-        """Picks `can` up from the front, the tip touching it, and leaves the shelf with it."""
+        """Picks `can` up from the front and leaves the shelf with it (the tip touching it, or mid-reach when tolerant)."""
         problem, can_state = self.problem, self.state.cans[can]
         size_x, _ = problem.can_sizes[can]
         arm_x = can_state.x + 0.5 * size_x - 0.5 * problem.arm_width
         arm_x = float(np.clip(arm_x, problem.bounds.x0, problem.bounds.x1 - problem.arm_width))
-        # Already in front of the can (as when replanning mid-plan): go straight on.
-        if not (self.on_shelf(can_state.shelf) and abs(self.state.arm_x - arm_x) < 1e-9
-                and self.state.arm_y <= can_state.y):
-            self.to_shelf(can_state.shelf)
-            self.align(arm_x)
-            self.do(A.extend())
-        depth = can_state.y - self.state.arm_y
-        if depth > 1e-12:
-            self.do(A.move(dy=depth))
+        # Already on the can's shelf, in front of it (as when replanning mid-plan): go straight on.
+        ahead = self.on_shelf(can_state.shelf) and self.state.arm_y <= can_state.y
+        if not (ahead and self.in_front_of(can, arm_x)):
+            # A tolerant planner corrects x on the shelf; the domain ignores the move if a can is in the way.
+            if not (ahead and self.tolerant and self.attempt(A.move(dx=arm_x - self.state.arm_x))):
+                self.to_shelf(can_state.shelf)
+                if not self.in_front_of(can, arm_x):
+                    self.align(arm_x)
+                self.do(A.extend())
+        gap = can_state.y - self.state.arm_y
+        aim = 0.5 * problem.epsilon if self.tolerant else 0.0
+        if gap > (problem.epsilon if self.tolerant else 1e-12):
+            self.do(A.move(dy=gap - aim))
         self.do(A.pick_up(can))
         self.do(A.retract())
 
@@ -135,10 +162,10 @@ def _grid(low: float, high: float, first: float) -> list[float]:
     return [float(p) for p in points]
 
 
-def _plan_to(simulator: Simulator, start: SymbolicState, target: str) -> list[Action]:
+def _plan_to(simulator: Simulator, start: SymbolicState, target: str, tolerant: bool) -> list[Action]:
     """A plan that gathers every can on `target`, front-most can of each shelf first."""
     simulator.set_state(start)
-    builder = _PlanBuilder(simulator)
+    builder = _PlanBuilder(simulator, tolerant)
     if builder.state.held_can is not None:
         builder.deliver(target)
     while True:
@@ -156,14 +183,18 @@ def _plan_to(simulator: Simulator, start: SymbolicState, target: str) -> list[Ac
 
 
 def reference_plan(problem: Problem, state: SymbolicState | None = None) -> list[Action]:
-    """The shortest constructive plan over all target shelves, from `state` (default: the initial state)."""
+    """The shortest constructive plan over all target shelves, from `state` (default: the initial state).
+
+    For a stochastic problem the plan is made in the deterministic domain but accepts any pose from
+    which the next grasp works, so that replanning after every noisy step makes progress.
+    """
     deterministic = load_problem(problem.instance_path, "deterministic") if problem.stochastic else problem
     start = state if state is not None else problem.initial
     simulator = Simulator(deterministic)
     plans, errors = [], []
     for target in deterministic.shelves:
         try:
-            plans.append(_plan_to(simulator, start, target))
+            plans.append(_plan_to(simulator, start, target, tolerant=problem.stochastic))
         except PlanningError as error:
             errors.append(f"{target}: {error}")
     if not plans:
