@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
-import pyRDDLGym
 from pyRDDLGym.core.env import RDDLEnv
 
 from tamp_mj.actions import CONDITIONS, boolean_parts, describe, split
@@ -32,7 +31,8 @@ class Simulator:
 
     def __init__(self, problem: Problem, seed: int = 0) -> None:
         self.problem = problem
-        self.env: RDDLEnv = pyRDDLGym.make(str(problem.domain_path), str(problem.instance_path))
+        # The problem's model is already parsed and validated; the environment reuses it.
+        self.env = RDDLEnv(problem.model, None)
         self.steps = 0
         self.reset(seed)
 
