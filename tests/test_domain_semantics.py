@@ -179,3 +179,17 @@ def test_reward_is_one_at_the_goal_step_and_the_episode_ends(sim):
     assert sim.step(A.extend()).reward == 0.0
     last = sim.step(A.put_down("c0"))
     assert last.reward == 1.0 and last.goal_reached
+
+
+def test_the_2023_concurrency_bug_cannot_recur_on_instance_3():
+    # The first public formalization lost its working shelf on two simultaneous
+    # change-shelf actions, after which the arm drifted to x = 30.
+    from tamp_mj import load_problem
+
+    problem = load_problem(3)
+    sim = Simulator(problem)
+    state = sim.step({**A.change_shelf("s1", "s2"), **A.change_shelf("s1", "s3")}).state
+    assert state.working_shelf == "s1"
+    for _ in range(10):
+        state = sim.step(A.move(dx=3.0)).state
+    assert state.arm_x + problem.arm_width <= problem.bounds.x1
