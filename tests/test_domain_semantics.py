@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from tamp_mj import Simulator
+from tamp_mj import Simulator, load_problem
 from tamp_mj import actions as A
 from tamp_mj.symbolic_state import CanState
 
@@ -184,8 +184,6 @@ def test_reward_is_one_at_the_goal_step_and_the_episode_ends(sim):
 def test_the_2023_concurrency_bug_cannot_recur_on_instance_3():
     # The first public formalization lost its working shelf on two simultaneous
     # change-shelf actions, after which the arm drifted to x = 30.
-    from tamp_mj import load_problem
-
     problem = load_problem(3)
     sim = Simulator(problem)
     state = sim.step({**A.change_shelf("s1", "s2"), **A.change_shelf("s1", "s3")}).state

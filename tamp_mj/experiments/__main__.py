@@ -14,6 +14,8 @@ from tamp_mj.experiments.tasks import plan_once
 EXPERIMENTS = {
     "paper": (grids.paper_grid, plan_once),
     "best": (grids.best_config, plan_once),
+    "best_nondef1": (grids.best_config_one_boolean, plan_once),
+    "weights": (grids.weight_sweep, plan_once),
     "ours": (grids.ours, plan_once),
     "episodes": (grids.episodes, run_episode),
 }

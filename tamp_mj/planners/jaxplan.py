@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
@@ -11,7 +10,7 @@ from tamp_mj.planners.jaxplan_judge import judge
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.planners.jaxplan_skeleton import JaxSkeletonPlan, skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
-from tamp_mj.problem import Problem, load_problem
+from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
 DEFAULT_CONFIG = "jaxplan"
@@ -23,20 +22,16 @@ PATIENCE = 10
 # near zero, so JaxPlan must find every move by itself (it does on instances 0 and 2 only).
 DEFAULT_INIT = "reference"
 
-# In the stochastic domain a move lands with noise of standard deviation 1: a
-# replanning loop that chased the exact target would never stop moving. A
-# correction this small is skipped, since the pick-up window is 1 wide.
-STOCHASTIC_TOLERANCE = 0.4
 
 
-def _deterministic(problem: Problem) -> Problem:
-    """The problem's deterministic twin: a skeleton is searched without noise, the moves are optimised with it."""
-    return _twin(str(problem.instance_path)) if problem.stochastic else problem
+def _back_off(problem: Problem) -> float:
+    """How far short of a can the warm start stops a grasp approach.
 
-
-@functools.lru_cache(maxsize=8)
-def _twin(instance_path: str) -> Problem:
-    return load_problem(instance_path, "deterministic")
+    The deterministic reference stops the tip touching the can, on the edge of the
+    pick-up window, so the warm start backs off EPSILON/2 into it; the stochastic
+    (tolerant) reference already aims EPSILON/2 short.
+    """
+    return 0.0 if problem.stochastic else 0.5 * problem.epsilon
 
 
 def plan_jaxplan(
@@ -45,20 +40,21 @@ def plan_jaxplan(
     """Plans with skeleton-guided JaxPlan from `state` (the initial state if None)."""
     options = dict(options or {})
     settings = load_settings(options.get("config", DEFAULT_CONFIG)).with_options(options)
-    tolerance = float(options.get("tolerance", STOCHASTIC_TOLERANCE if problem.stochastic else 0.0))
-    skeleton = skeleton_from_plan(problem, reference_plan(_deterministic(problem), state), settings.horizon, tolerance)
+    # For a stochastic problem the reference plans in the deterministic twin but accepts any pose a grasp works from.
+    skeleton = skeleton_from_plan(problem, reference_plan(problem, state), settings.horizon)
     compiled = compiled_planner(problem, settings, plan=lambda s: JaxSkeletonPlan(), tag="skeleton")
     warm = str(options.get("init", DEFAULT_INIT)) == "reference"
     optimised = optimise(
         compiled, state, seed,
-        guess=skeleton.warm_start(0.5 * problem.epsilon) if warm else None,
+        guess=skeleton.warm_start(_back_off(problem)) if warm else None,
         patience=int(options.get("patience", PATIENCE)),
         progress=bool(options.get("progress", True)),
         extra_hyperparams=skeleton.hyperparams(),
     )
-    actions = plan_actions(compiled, optimised, state)
+    # A free step whose move stayed 0 does nothing; executed alone (replan=1) it would repeat forever.
+    actions = [action for action in plan_actions(compiled, optimised, state)[: skeleton.length] if action]
     verdict = judge(problem, actions, state, seed)
-    kept = actions[: verdict.steps] if verdict.success else actions[: skeleton.length]
+    kept = actions[: verdict.steps] if verdict.success else actions
     return PlanResult(
         planner="jaxplan",
         actions=kept,

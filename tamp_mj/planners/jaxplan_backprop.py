@@ -18,6 +18,7 @@ from pyRDDLGym_jax.core import planner as jp
 from tamp_mj.actions import Action, BOOLEAN_ACTIONS
 from tamp_mj.errors import PlanningError
 from tamp_mj.planners.jaxplan_cache import enable_compilation_cache
+from tamp_mj.planners.jaxplan_instance import limited_instance
 from tamp_mj.planners.jaxplan_settings import JaxPlanSettings
 from tamp_mj.problem import Problem, load_problem
 from tamp_mj.rddl_files import RDDL_DIR
@@ -74,6 +75,17 @@ def planning_domain(problem: Problem) -> Path:
     return path
 
 
+def _planning_model(problem: Problem, settings: JaxPlanSettings):
+    """The model JaxPlan compiles: the problem's, or its planning variant and/or an instance with a concurrency limit."""
+    if not settings.surrogate and not settings.max_nondef_actions:
+        return problem.model
+    domain = planning_domain(problem) if settings.surrogate else problem.domain_path
+    instance = problem.instance_path
+    if settings.max_nondef_actions:
+        instance = limited_instance(instance, settings.max_nondef_actions)
+    return load_problem(instance, domain).model
+
+
 def _default_plan(settings: JaxPlanSettings) -> jp.JaxPlan:
     return getattr(jp, settings.policy)(**dict(settings.policy_kwargs))
 
@@ -88,7 +100,7 @@ def compiled_planner(
         return _compiled[key]
     enable_compilation_cache()
     start = time.perf_counter()
-    model = load_problem(problem.instance_path, planning_domain(problem)).model if settings.surrogate else problem.model
+    model = _planning_model(problem, settings)
     planner = jp.JaxBackpropPlanner(
         rddl=model,
         plan=(plan or _default_plan)(settings),

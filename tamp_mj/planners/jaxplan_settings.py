@@ -27,6 +27,8 @@ OVERRIDES = {
     "ste": "straight_through",
     "train_seconds": "train_seconds",
     "surrogate": "surrogate",
+    "max_nondef": "max_nondef_actions",
+    "max_nondef_actions": "max_nondef_actions",
 }
 
 
@@ -46,6 +48,8 @@ class JaxPlanSettings:
     policy: str = "JaxStraightLinePlan"
     policy_kwargs: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     surrogate: bool = False
+    # 0 keeps the instance's own limit (pos-inf); k > 0 has the compiler see max-nondef-actions = k.
+    max_nondef_actions: int = 0
 
     def compiler_kwargs(self) -> dict[str, Any]:
         """The compiler's keyword arguments: the fuzzy-logic weight and the straight-through switches."""
@@ -64,7 +68,7 @@ class JaxPlanSettings:
         return (
             self.weight, self.learning_rate, self.optimizer, self.batch_size, self.horizon,
             self.pgpe, self.straight_through, self.policy, tuple(sorted(self.policy_kwargs.items())),
-            self.surrogate,
+            self.surrogate, self.max_nondef_actions,
         )
 
     def with_options(self, options: Mapping[str, Any]) -> "JaxPlanSettings":
@@ -125,6 +129,7 @@ def load_settings(name: str | Path) -> JaxPlanSettings:
             policy=str(planner.get("method", "JaxStraightLinePlan")),
             policy_kwargs=dict(planner.get("method_kwargs", {})),
             surrogate=bool(ours.get("surrogate", False)),
+            max_nondef_actions=int(ours.get("max_nondef_actions", 0)),
         )
     except KeyError as error:
         raise PlanningError(f"{path}: missing setting {error}") from error

@@ -44,15 +44,14 @@ class Skeleton:
         return moves
 
 
-def skeleton_from_plan(problem: Problem, plan: Sequence[Action], horizon: int, tolerance: float = 0.0) -> Skeleton:
+def skeleton_from_plan(problem: Problem, plan: Sequence[Action], horizon: int) -> Skeleton:
     """Keeps a plan's boolean actions and erases its moves' values, padding with no-op steps to `horizon`.
 
     Every pick-up and put-down gets a free move right before it, so the arm can
     leave the shelf's front edge first: on the edge, the relaxed safe-position
     test is 1/2 and a put-down there would leave half the can in the gripper.
-    Moves no longer than `tolerance` on both axes are dropped.
     """
-    steps = _with_approach_moves(plan, tolerance)
+    steps = _with_approach_moves(plan)
     if len(steps) > horizon:
         raise PlanningError(f"a skeleton of {len(steps)} steps does not fit the horizon {horizon}")
     model = problem.model
@@ -78,13 +77,14 @@ def skeleton_from_plan(problem: Problem, plan: Sequence[Action], horizon: int, t
     return Skeleton(booleans, free, len(steps), moves, grasps)
 
 
-def _with_approach_moves(plan: Sequence[Action], tolerance: float) -> list[list[str] | Action]:
+def _with_approach_moves(plan: Sequence[Action]) -> list[list[str] | Action]:
     """The plan's steps as boolean parts or, for a free step, its move, with a free step before each grasp and release."""
     steps: list[list[str] | Action] = []
     for action in plan:
         parts = boolean_parts(action)
         if not parts:
-            if any(abs(float(action.get(m, 0.0))) > tolerance for m in MOVE_ACTIONS):
+            # An action with neither a boolean nor a nonzero move does nothing: no free step for it.
+            if any(float(action.get(m, 0.0)) != 0.0 for m in MOVE_ACTIONS):
                 steps.append(dict(action))
             continue
         grasp = split(parts[0])[0] in ("pick-up", "put-down")
