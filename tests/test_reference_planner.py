@@ -9,7 +9,8 @@ import pytest
 from tamp_mj import PlanningError, load_problem
 from tamp_mj import actions as A
 from tamp_mj.generator import GeneratorSpec, generate_instance
-from tamp_mj.planners.reference import reference_plan
+from tamp_mj.errors import UsageError
+from tamp_mj.planners.reference import plan_reference, reference_plan
 from tamp_mj.simulator import Simulator
 
 
@@ -116,3 +117,9 @@ def test_replanning_every_step_reaches_the_goal_in_the_stochastic_domain(instanc
                 reached += 1
                 break
     assert reached == 5
+
+
+def test_the_reference_planner_refuses_options_it_does_not_have(instance0):
+    assert plan_reference(instance0, None, 0, {"replan": 2}).actions == reference_plan(instance0)
+    with pytest.raises(UsageError, match="colour"):
+        plan_reference(instance0, None, 0, {"colour": "red"})
