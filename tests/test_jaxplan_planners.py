@@ -26,6 +26,8 @@ def test_skeleton_guided_jaxplan_plans_instance_2_to_the_goal(instance2):
     assert _reaches_goal_on_last_step(instance2, result.actions)
     assert result.info["steps"] == len(result.actions)
     assert result.info["multi_action_steps"] == 0
+    # A step that does nothing would stall a loop that executes one step per plan.
+    assert all(result.actions)
 
 
 def test_skeleton_guided_jaxplan_finds_the_moves_itself_on_instance_2_from_a_cold_start(instance2):
@@ -50,3 +52,10 @@ def test_vanilla_jaxplan_is_deterministic_given_a_seed(instance2):
     first = get_planner("jaxplan-paper")(instance2, None, 5, options).actions
     second = get_planner("jaxplan-paper")(instance2, None, 5, options).actions
     assert first == second
+
+
+def test_vanilla_jaxplan_with_max_nondef_actions_1_never_fires_two_booleans_in_one_step(instance2):
+    options = {"progress": False, "epochs": 3, "batch": 4, "horizon": 10, "max_nondef": 1}
+    result = get_planner("jaxplan-paper")(instance2, None, 0, options)
+    assert result.info["multi_action_steps"] == 0
+    assert all(len(boolean_parts(action)) <= 1 for action in result.actions)

@@ -9,10 +9,12 @@ import pytest
 
 from tamp_mj.errors import PlanningError
 from tamp_mj.planners.jaxplan_cache import cache_dir
+from tamp_mj.planners.jaxplan_instance import limited_instance
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.planners.jaxplan_skeleton import skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
-from tamp_mj.rddl_files import RDDL_DIR
+from tamp_mj.problem import load_problem
+from tamp_mj.rddl_files import RDDL_DIR, instance_path
 
 
 def test_the_paper_config_is_the_papers_best_with_straight_through_and_pgpe_off():
@@ -67,3 +69,23 @@ def test_a_skeleton_keeps_the_plans_boolean_actions_and_frees_a_move_before_each
 def test_a_skeleton_longer_than_the_horizon_is_refused(instance0):
     with pytest.raises(PlanningError, match="horizon"):
         skeleton_from_plan(instance0, reference_plan(instance0), horizon=3)
+
+
+def test_the_one_boolean_config_is_the_paper_config_with_max_nondef_actions_1():
+    paper, variant = load_settings("jaxplan_paper"), load_settings("jaxplan_paper_nondef1")
+    assert (paper.max_nondef_actions, variant.max_nondef_actions) == (0, 1)
+    assert variant == paper.with_options({"max_nondef": 1})
+    assert variant.compile_key() != paper.compile_key()
+
+
+def test_a_limited_instance_is_a_copy_with_max_nondef_actions_k_and_the_original_is_untouched(monkeypatch, tmp_path):
+    monkeypatch.setenv("TAMP_MJ_JAX_CACHE", str(tmp_path / "jax"))
+    original = instance_path(2)
+    before = original.read_text()
+    copy = limited_instance(original, 1)
+    assert copy.parent == tmp_path / "instances" and original.read_text() == before
+    assert load_problem(copy).model.max_allowed_actions == 1
+    assert load_problem(2).model.max_allowed_actions > 1
+    assert limited_instance(original, 1) == copy
+    with pytest.raises(PlanningError, match="at least 1"):
+        limited_instance(original, 0)
