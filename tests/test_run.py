@@ -89,3 +89,19 @@ def test_the_exit_status_is_1_when_the_goal_is_not_reached(monkeypatch, tmp_path
     monkeypatch.setattr(run, "get_planner", lambda name: planner)
     assert run.main(["instance=0", "render=false", f"out={tmp_path}"]) == 1
     assert not json.loads((tmp_path / "report.json").read_text())["goal_reached"]
+
+
+def test_the_same_command_and_seed_give_the_same_trajectory_and_report(tmp_path):
+    def report(folder: str) -> dict:
+        args = ("instance=0", "domain=stochastic", "seed=4", "replan=1", "render=false", f"out={tmp_path / folder}")
+        done = cli(*args, "--plan", "reference")
+        assert done.returncode == 0, done.stderr
+        result = json.loads((tmp_path / folder / "report.json").read_text())
+        result.pop("wall_seconds")
+        for plan in result["plans"]:
+            plan.pop("seconds")
+        return {k: v for k, v in result.items() if k not in ("out", "video")}
+
+    first, second = report("a"), report("b")
+    assert first["goal_reached"] and first["steps"] > 8  # noise made it take detours
+    assert first == second
