@@ -18,7 +18,9 @@ def run_episode(spec: Mapping[str, Any]) -> dict[str, Any]:
     planner = get_planner(str(spec["planner"]))
     seed, every = int(spec["seed"]), int(spec.get("replan", 0))
     options = {k: v for k, v in spec.items() if k not in ("planner", "instance", "domain", "seed", "replan")}
-    options["progress"] = False
+    # Only the JaxPlan planners have a progress bar; the reference planner refuses options it does not have.
+    if spec["planner"] != "reference":
+        options["progress"] = False
     simulator = Simulator(problem, seed=seed)
     plans, planning_seconds, steps = 0, 0.0, 0
     while steps < problem.horizon:
