@@ -39,13 +39,20 @@ def _mean(values: Sequence[float]) -> float:
     return sum(values) / len(values) if values else float("nan")
 
 
-def plan_length_per_weight(records: Iterable[Record]) -> dict[str, dict[float, tuple[float, int]]]:
-    """Per domain, per weight: the mean plan length over the grid (200 = no goal) and the number of runs."""
+def _domain(record: Record) -> str:
+    return str(record["spec"]["domain"])
+
+
+def plan_length_per_weight(
+    records: Iterable[Record], column: Callable[[Record], str] = _domain
+) -> dict[str, dict[float, tuple[float, int]]]:
+    """Per column (the domain by default), per weight: the mean plan length (200 = no goal) and the number of runs."""
+    rows = [r for r in _ok(records) if r["spec"]["planner"] == "jaxplan-paper"]
     table: dict[str, dict[float, tuple[float, int]]] = {}
-    for domain in ("deterministic", "stochastic"):
-        rows = [r for r in _ok(records) if r["spec"]["domain"] == domain and r["spec"]["planner"] == "jaxplan-paper"]
-        groups = _group(rows, lambda r: float(r["spec"]["weight"]), _length)
-        table[domain] = {w: (_mean(groups[w]), len(groups[w])) for w in WEIGHTS if groups.get(w)}
+    # Columns in the order the records first show them: a grid lists its baseline first.
+    for name in dict.fromkeys(column(r) for r in rows):
+        groups = _group([r for r in rows if column(r) == name], lambda r: float(r["spec"]["weight"]), _length)
+        table[name] = {w: (_mean(groups[w]), len(groups[w])) for w in WEIGHTS if groups.get(w)}
     return table
 
 
@@ -62,8 +69,10 @@ def success_per_instance(records: Iterable[Record], label: Callable[[Record], st
     return dict(table)
 
 
-def mean_steps_per_instance(records: Iterable[Record], label: Callable[[Record], str | None]) -> dict[str, dict[int, float]]:
-    """Per label, per instance: the mean plan length over the successful runs."""
+def mean_steps_per_instance(
+    records: Iterable[Record], label: Callable[[Record], str | None], average: Callable[[Sequence[float]], float] = _mean
+) -> dict[str, dict[int, float]]:
+    """Per label, per instance: the mean (or `average`) plan length over the successful runs."""
     groups: dict[tuple[str, int], list[float]] = defaultdict(list)
     for record in _ok(records):
         name = label(record)
@@ -71,7 +80,7 @@ def mean_steps_per_instance(records: Iterable[Record], label: Callable[[Record],
             groups[(name, int(record["spec"]["instance"]))].append(float(record["result"]["steps"]))
     table: dict[str, dict[int, float]] = defaultdict(dict)
     for (name, instance), values in groups.items():
-        table[name][instance] = _mean(values)
+        table[name][instance] = average(values)
     return dict(table)
 
 
@@ -85,8 +94,10 @@ def markdown_weight_table(table: dict[str, dict[float, tuple[float, int]]]) -> s
     return "\n".join(lines)
 
 
-def markdown_instance_table(table: dict[str, dict[int, tuple[float, int]]], steps: dict[str, dict[int, float]] | None = None) -> str:
-    """Success frequency per instance (Fig. 8's numbers) per label, with mean plan length if given."""
+def markdown_instance_table(
+    table: dict[str, dict[int, tuple[float, int]]], steps: dict[str, dict[int, float]] | None = None, word: str = "steps"
+) -> str:
+    """Success frequency per instance (Fig. 8's numbers) per label, with a plan length (`word` names it) if given."""
     lines = ["| planner | " + " | ".join(f"instance {i}" for i in INSTANCES) + " |", "|---|" + "---|" * len(INSTANCES)]
     for name, row in table.items():
         cells = []
@@ -96,13 +107,13 @@ def markdown_instance_table(table: dict[str, dict[int, tuple[float, int]]], step
                 continue
             rate, count = row[instance]
             length = (steps or {}).get(name, {}).get(instance)
-            cells.append(f"{rate * count:.0f}/{count}" + (f", {length:.1f} steps" if length is not None else ""))
+            cells.append(f"{rate * count:.0f}/{count}" + (f", {length:.1f} {word}" if length is not None else ""))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path) -> None:
-    """Fig. 7: mean plan length per weight, one bar group per domain."""
+def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path, title: str = "Vanilla JaxPlan: weight vs plan length (paper Fig. 7)") -> None:
+    """Fig. 7: mean plan length per weight, one bar group per column of the table."""
     fig, ax = plt.subplots(figsize=(7, 4))
     width = 0.8 / max(1, len(table))
     for k, (domain, row) in enumerate(table.items()):
@@ -112,7 +123,7 @@ def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path) ->
     ax.set_xlabel("weight (sigmoid_weight)")
     ax.set_ylabel(f"mean plan length ({NO_PLAN} = goal not reached)")
     ax.set_ylim(0, NO_PLAN * 1.05)
-    ax.set_title("Vanilla JaxPlan: weight vs plan length (paper Fig. 7)")
+    ax.set_title(title)
     ax.legend()
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)

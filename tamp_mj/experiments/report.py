@@ -2,17 +2,23 @@
 
 from __future__ import annotations
 
+import statistics
 from pathlib import Path
 
 from tamp_mj.experiments import figures as F
 from tamp_mj.experiments.records import read_records
 
 
+def _paper_label(spec) -> str:
+    limit = spec.get("max_nondef")
+    return f"jaxplan-paper (best config, max-nondef-actions {limit})" if limit else "jaxplan-paper (best config)"
+
+
 def _label_deterministic(record) -> str | None:
     spec = record["spec"]
     if spec["domain"] != "deterministic":
         return None
-    return f"jaxplan ({spec['init']} init)" if spec["planner"] == "jaxplan" else "jaxplan-paper (best config)"
+    return f"jaxplan ({spec['init']} init)" if spec["planner"] == "jaxplan" else _paper_label(spec)
 
 
 def _label_stochastic(record) -> str | None:
@@ -20,16 +26,27 @@ def _label_stochastic(record) -> str | None:
     if spec.get("domain") != "stochastic":
         return None
     if "replan" in spec:
-        return f"jaxplan closed loop (replan every {spec['replan']})" if spec["replan"] else "jaxplan open loop (episode)"
+        loop = f"closed loop (replan every {spec['replan']})" if spec["replan"] else "open loop (episode)"
+        return f"{spec['planner']} {loop}"
     if spec["planner"] == "jaxplan":
         return f"jaxplan open loop ({spec['init']} init)"
-    return "jaxplan-paper open loop (best config)"
+    return f"{_paper_label(spec)} open loop"
+
+
+def _label_episode(record) -> str | None:
+    return _label_stochastic(record) if "replan" in record["spec"] else None
+
+
+def _weight_column(record) -> str:
+    limit = record["spec"].get("max_nondef")
+    return f"max-nondef-actions {limit}" if limit else "paper (unlimited)"
 
 
 def write_report(out: Path, scale: str) -> Path:
     """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path."""
     grid = read_records(out / f"paper_{scale}.jsonl")
-    best = read_records(out / f"best_{scale}.jsonl")
+    best = read_records(out / f"best_{scale}.jsonl") + read_records(out / f"best_nondef1_{scale}.jsonl")
+    weights = read_records(out / f"weights_{scale}.jsonl")
     ours = read_records(out / f"ours_{scale}.jsonl")
     episodes = read_records(out / f"episodes_{scale}.jsonl")
     sections = [f"# JaxPlan results ({scale} grid)\n"]
@@ -41,6 +58,11 @@ def write_report(out: Path, scale: str) -> Path:
         per_instance = F.success_per_instance(grid, lambda r: f"{r['spec']['domain']}, all grid configs")
         sections += ["## Vanilla JaxPlan over the whole grid: runs that reached the goal\n",
                      F.markdown_instance_table(per_instance), ""]
+    if weights:
+        table = F.plan_length_per_weight(weights, _weight_column)
+        F.plot_weight(table, out / f"weights_instance2_{scale}.png", "Vanilla JaxPlan on instance 2: weight vs plan length")
+        sections += ["## Weight sweep on instance 2, vanilla JaxPlan (lr 0.1; 200 = goal not reached)\n",
+                     F.markdown_weight_table(table), f"\n![weights](weights_instance2_{scale}.png)\n"]
     deterministic = best + ours
     if deterministic:
         table = F.success_per_instance(deterministic, _label_deterministic)
@@ -55,6 +77,11 @@ def write_report(out: Path, scale: str) -> Path:
         F.plot_instances(table, out / f"stochastic_{scale}.png", "Stochastic: success per instance")
         sections += ["## Stochastic: success per instance (open loop = plan once and execute)\n",
                      F.markdown_instance_table(table, steps), f"\n![stochastic](stochastic_{scale}.png)\n"]
+    if episodes:
+        table = F.success_per_instance(episodes, _label_episode)
+        medians = F.mean_steps_per_instance(episodes, _label_episode, statistics.median)
+        sections += ["## Stochastic episodes: goal reached, median steps of the successful episodes\n",
+                     F.markdown_instance_table(table, medians, "median steps"), ""]
     path = out / f"results_{scale}.md"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(sections) + "\n", encoding="utf-8")
