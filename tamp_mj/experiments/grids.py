@@ -16,7 +16,7 @@ OUR_SEEDS = (0, 1, 2, 3, 4)
 
 # name -> (grid epochs, batch, deterministic seeds, stochastic seeds, best-config epochs, best seeds, episodes)
 SCALES = {
-    "scaled": ((100,), 32, (0,), (0,), 150, (0, 1), 20),
+    "scaled": ((100,), 32, (0,), (0,), 150, (0, 1, 2), 20),
     "full": (PAPER_EPOCHS, 128, (0, 1, 2, 3, 4), (0, 1, 2, 3, 4), 10000, (0, 1, 2, 3, 4), 20),
 }
 
