@@ -40,9 +40,11 @@ class _PlanBuilder:
 
     @property
     def state(self) -> SymbolicState:
+        """The state the plan so far leads to."""
         return self.simulator.state
 
     def do(self, action: Action) -> None:
+        """Appends `action`; PlanningError if it would not apply."""
         try:
             self.simulator.step(action, strict=True)
         except PreconditionError as error:
@@ -58,10 +60,12 @@ class _PlanBuilder:
         return True
 
     def to_safe_position(self) -> None:
+        """Retracts the arm unless it is already off the shelves."""
         if self.state.arm_y >= self.problem.bounds.y0:
             self.do(A.retract())
 
     def to_shelf(self, shelf: str) -> None:
+        """Brings the arm, off the shelves, in front of `shelf`."""
         self.to_safe_position()
         if self.state.working_shelf != shelf:
             self.do(A.change_shelf(self.state.working_shelf, shelf))
