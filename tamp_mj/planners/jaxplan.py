@@ -23,7 +23,6 @@ PATIENCE = 10
 DEFAULT_INIT = "reference"
 
 
-
 def _back_off(problem: Problem) -> float:
     """How far short of a can the warm start stops a grasp approach.
 
