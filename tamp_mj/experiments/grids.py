@@ -24,7 +24,7 @@ SCALES = {
 BEST_DOMAINS = {"scaled": ("deterministic",), "full": ("deterministic", "stochastic")}
 
 # The weight sweep on instance 2 (the paper's easiest): epochs, batch, seeds.
-WEIGHT_SWEEP = {"scaled": (100, 32, (0,)), "full": (1000, 128, (0, 1, 2, 3, 4))}
+WEIGHT_SWEEP = {"scaled": (100, 32, (0, 1, 2)), "full": (1000, 128, (0, 1, 2, 3, 4))}
 
 
 def paper_grid(scale: str) -> list[dict[str, Any]]:
