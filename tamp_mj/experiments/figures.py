@@ -114,7 +114,7 @@ def markdown_instance_table(
 
 def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path, title: str = "Vanilla JaxPlan: weight vs plan length (paper Fig. 7)") -> None:
     """Fig. 7: mean plan length per weight, one bar group per column of the table."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     width = 0.8 / max(1, len(table))
     for k, (domain, row) in enumerate(table.items()):
         xs = [i + k * width for i, w in enumerate(WEIGHTS) if w in row]
@@ -124,7 +124,8 @@ def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path, ti
     ax.set_ylabel(f"mean plan length ({NO_PLAN} = goal not reached)")
     ax.set_ylim(0, NO_PLAN * 1.05)
     ax.set_title(title)
-    ax.legend()
+    # Below the axes: inside them the legend hides bars.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -133,7 +134,7 @@ def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path, ti
 
 def plot_instances(table: dict[str, dict[int, tuple[float, int]]], path: Path, title: str) -> None:
     """Fig. 8: success frequency per instance, one bar per label."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     width = 0.8 / max(1, len(table))
     for k, (name, row) in enumerate(table.items()):
         ax.bar([i + k * width for i in INSTANCES], [row.get(i, (0.0, 0))[0] for i in INSTANCES], width, label=name)
@@ -141,7 +142,7 @@ def plot_instances(table: dict[str, dict[int, tuple[float, int]]], path: Path, t
     ax.set_ylabel("success frequency")
     ax.set_ylim(0, 1.05)
     ax.set_title(title)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
