@@ -12,12 +12,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
-from pyRDDLGym_jax.core import logic
-from pyRDDLGym_jax.core import planner as jp
 
 from tamp_mj.actions import Action, BOOLEAN_ACTIONS
 from tamp_mj.errors import PlanningError
 from tamp_mj.planners.jaxplan_cache import enable_compilation_cache
+from tamp_mj.planners.jaxplan_import import logic
+from tamp_mj.planners.jaxplan_import import planner as jp
 from tamp_mj.planners.jaxplan_instance import limited_instance
 from tamp_mj.planners.jaxplan_settings import JaxPlanSettings
 from tamp_mj.problem import Problem, load_problem

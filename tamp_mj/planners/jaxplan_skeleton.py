@@ -8,10 +8,10 @@ from typing import Any, Sequence
 import jax
 import jax.numpy as jnp
 import numpy as np
-from pyRDDLGym_jax.core import planner as jp
 
 from tamp_mj.actions import Action, MOVE_ACTIONS, boolean_parts, split
 from tamp_mj.errors import PlanningError
+from tamp_mj.planners.jaxplan_import import planner as jp
 from tamp_mj.problem import Problem
 
 # The key under which a skeleton travels in JaxPlan's policy hyper-parameters: a
