@@ -6,6 +6,7 @@ import pytest
 
 from tamp_mj import Simulator, load_problem
 from tamp_mj.actions import boolean_parts
+from tamp_mj.experiments.closed_loop import run_episode
 from tamp_mj.planners import get_planner
 
 
@@ -59,3 +60,9 @@ def test_vanilla_jaxplan_with_max_nondef_actions_1_never_fires_two_booleans_in_o
     result = get_planner("jaxplan-paper")(instance2, None, 0, options)
     assert result.info["multi_action_steps"] == 0
     assert all(len(boolean_parts(action)) <= 1 for action in result.actions)
+
+
+def test_skeleton_guided_jaxplan_replanning_every_step_reaches_the_goal_in_the_stochastic_domain():
+    episode = run_episode({"planner": "jaxplan", "instance": 2, "domain": "stochastic", "seed": 3, "replan": 1})
+    assert episode["success"], episode
+    assert episode["plans"] == episode["steps"]  # one plan per executed step: it never stalled
