@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judge
+from tamp_mj.planners.jaxplan_judge import judge, result_info
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.planners.jaxplan_skeleton import JaxSkeletonPlan, skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
@@ -59,17 +59,8 @@ def plan_jaxplan(
         actions=kept,
         plan_seconds=optimised.compile_seconds + optimised.optimise_seconds,
         info={
-            "settings": settings,
-            "success": verdict.success,
-            "steps": verdict.steps if verdict.success else settings.horizon,
+            **result_info(verdict, optimised, settings),
             "skeleton_steps": skeleton.length,
             "init": "reference" if warm else "cold",
-            "multi_action_steps": verdict.multi_action_steps,
-            "curve": optimised.curve,
-            "compile_seconds": optimised.compile_seconds,
-            "optimise_seconds": optimised.optimise_seconds,
-            "iterations": optimised.iterations,
-            "first_goal_iteration": optimised.first_goal_iteration,
-            "first_goal_seconds": optimised.first_goal_seconds,
         },
     )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 from tamp_mj.actions import Action, boolean_parts
 from tamp_mj.problem import Problem
@@ -44,3 +44,19 @@ def judge(problem: Problem, actions: Sequence[Action], state: SymbolicState | No
         if simulator.step(action).goal_reached:
             return Judgement(True, step, multi)
     return Judgement(False, len(actions), multi)
+
+
+def result_info(judgement: Judgement, optimised: Any, settings: Any) -> dict[str, Any]:
+    """The PlanResult details every JaxPlan planner reports: the judgement, the training curve and the times."""
+    return {
+        "settings": settings,
+        "success": judgement.success,
+        "steps": judgement.steps if judgement.success else settings.horizon,
+        "multi_action_steps": judgement.multi_action_steps,
+        "curve": optimised.curve,
+        "compile_seconds": optimised.compile_seconds,
+        "optimise_seconds": optimised.optimise_seconds,
+        "iterations": optimised.iterations,
+        "first_goal_iteration": optimised.first_goal_iteration,
+        "first_goal_seconds": optimised.first_goal_seconds,
+    }

@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judge
+from tamp_mj.planners.jaxplan_judge import judge, result_info
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
@@ -46,16 +46,5 @@ def plan_jaxplan_paper(
         planner="jaxplan-paper",
         actions=kept,
         plan_seconds=optimised.compile_seconds + optimised.optimise_seconds,
-        info={
-            "settings": settings,
-            "success": verdict.success,
-            "steps": verdict.steps if verdict.success else settings.horizon,
-            "multi_action_steps": verdict.multi_action_steps,
-            "curve": optimised.curve,
-            "compile_seconds": optimised.compile_seconds,
-            "optimise_seconds": optimised.optimise_seconds,
-            "iterations": optimised.iterations,
-            "first_goal_iteration": optimised.first_goal_iteration,
-            "first_goal_seconds": optimised.first_goal_seconds,
-        },
+        info=result_info(verdict, optimised, settings),
     )
