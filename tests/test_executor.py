@@ -8,8 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from tamp_mj import PhysicsError, load_problem
+from tamp_mj import PhysicsError, Simulator, load_problem
 from tamp_mj import actions as A
+from tamp_mj.actions import boolean_parts, split
 from tamp_mj.executor import Executor, consistency_rate
 from tamp_mj.generator import GeneratorSpec, generate_instance
 from tamp_mj.layout import METRES_PER_UNIT
@@ -96,14 +97,27 @@ def test_an_arm_driven_through_a_can_by_a_domain_without_that_collision_check_is
     assert "x_position_c(c0)" in {m.fluent for m in records[2].mismatches}
 
 
+def first_seed_with_a_failed_pick_up(problem, plan) -> int:
+    """The first seed whose noise makes a pick-up fail with its conditions met, found in the fast symbolic simulator."""
+    for seed in range(200):
+        sim = Simulator(problem, seed=seed)
+        for action in plan:
+            transition = sim.step(action)
+            lifted = [split(name) for name in boolean_parts(action)]
+            if lifted and lifted[0][0] == "pick-up":
+                can = lifted[0][1][0]
+                index = problem.cans.index(can)
+                if transition.fluents["pick-up-conditions"][index] and not transition.fluents["pick-up-success"][index]:
+                    return seed
+    raise AssertionError("no seed in 0..199 samples a failed pick-up")
+
+
 def test_a_stochastic_failed_pick_up_closes_on_air_and_physics_agrees(instance0_stochastic):
-    for seed in range(20):
-        executor = Executor(instance0_stochastic, seed=seed)
-        records = executor.run(reference_plan(instance0_stochastic))
-        failed = [r for r in records if r.outcome == "failed: closed on air"]
-        if failed:
-            break
-    assert failed, "no seed in 0..19 samples a failed pick-up"
+    plan = reference_plan(instance0_stochastic)
+    seed = first_seed_with_a_failed_pick_up(instance0_stochastic, plan)
+    records = Executor(instance0_stochastic, seed=seed).run(plan)
+    failed = [r for r in records if r.outcome == "failed: closed on air"]
+    assert failed, f"seed {seed}: the executor did not enact the sampled failure"
     assert all(r.consistent for r in records)
     assert not failed[0].physical["holding(c0)"] and failed[0].physical["on-shelf(c0, s1)"]
 
