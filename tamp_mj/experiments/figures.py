@@ -123,13 +123,7 @@ def plot_weight(table: dict[str, dict[float, tuple[float, int]]], path: Path, ti
     ax.set_xlabel("weight (sigmoid_weight)")
     ax.set_ylabel(f"mean plan length ({NO_PLAN} = goal not reached)")
     ax.set_ylim(0, NO_PLAN * 1.05)
-    ax.set_title(title)
-    # Below the axes: inside them the legend hides bars.
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, ax, title, path, legend_below=0.15)
 
 
 def plot_instances(table: dict[str, dict[int, tuple[float, int]]], path: Path, title: str) -> None:
@@ -141,8 +135,14 @@ def plot_instances(table: dict[str, dict[int, tuple[float, int]]], path: Path, t
     ax.set_xticks([i + 0.4 - width / 2 for i in INSTANCES], [f"instance {i}" for i in INSTANCES])
     ax.set_ylabel("success frequency")
     ax.set_ylim(0, 1.05)
+    _save(fig, ax, title, path, legend_below=0.1)
+
+
+def _save(fig, ax, title: str, path: Path, legend_below: float) -> None:
+    """Titles the figure, puts the legend `legend_below` (axes fraction) under the axes, and writes the PNG."""
     ax.set_title(title)
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2)
+    # Below the axes: inside them the legend hides bars.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -legend_below), ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)

@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judge, result_info
+from tamp_mj.planners.jaxplan_judge import judged, result_info
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.planners.jaxplan_skeleton import JaxSkeletonPlan, skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
@@ -52,8 +52,7 @@ def plan_jaxplan(
     )
     # A free step whose move stayed 0 does nothing; executed alone (replan=1) it would repeat forever.
     actions = [action for action in plan_actions(compiled, optimised, state)[: skeleton.length] if action]
-    verdict = judge(problem, actions, state, seed)
-    kept = actions[: verdict.steps] if verdict.success else actions
+    kept, verdict = judged(problem, actions, state, seed)
     return PlanResult(
         planner="jaxplan",
         actions=kept,

@@ -46,6 +46,12 @@ def judge(problem: Problem, actions: Sequence[Action], state: SymbolicState | No
     return Judgement(False, len(actions), multi)
 
 
+def judged(problem: Problem, actions: Sequence[Action], state: SymbolicState | None, seed: int) -> tuple[list[Action], Judgement]:
+    """The judgement of `actions`, and the plan cut at the goal: steps after it never run, the episode ends there."""
+    judgement = judge(problem, actions, state, seed)
+    return (list(actions[: judgement.steps]) if judgement.success else list(actions)), judgement
+
+
 def result_info(judgement: Judgement, optimised: Any, settings: Any) -> dict[str, Any]:
     """The PlanResult details every JaxPlan planner reports: the judgement, the training curve and the times."""
     return {

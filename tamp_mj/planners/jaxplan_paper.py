@@ -6,7 +6,7 @@ from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judge, result_info
+from tamp_mj.planners.jaxplan_judge import judged, result_info
 from tamp_mj.planners.jaxplan_settings import load_settings
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
@@ -39,9 +39,7 @@ def plan_jaxplan_paper(
     optimised = optimise(compiled, state, seed, guess=guess, progress=bool(options.get("progress", True)))
     _last_params[id(compiled)] = optimised.params
     actions = plan_actions(compiled, optimised, state)
-    verdict = judge(problem, actions, state, seed)
-    # Steps after the goal never run: the episode terminates there.
-    kept = actions[: verdict.steps] if verdict.success else actions
+    kept, verdict = judged(problem, actions, state, seed)
     return PlanResult(
         planner="jaxplan-paper",
         actions=kept,
