@@ -42,6 +42,14 @@ def _weight_column(record) -> str:
     return f"max-nondef-actions {limit}" if limit else "paper (unlimited)"
 
 
+def _instance_section(records, label, png: Path, title: str, heading: str, alt: str) -> list[str]:
+    """A success-per-instance figure and its markdown section (mean steps of the successful plans)."""
+    table = F.success_per_instance(records, label)
+    steps = F.mean_steps_per_instance(records, label)
+    F.plot_instances(table, png, title)
+    return [f"## {heading}\n", F.markdown_instance_table(table, steps), f"\n![{alt}]({png.name})\n"]
+
+
 def write_report(out: Path, scale: str) -> Path:
     """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path."""
     grid = read_records(out / f"paper_{scale}.jsonl")
@@ -65,18 +73,18 @@ def write_report(out: Path, scale: str) -> Path:
                      F.markdown_weight_table(table), f"\n![weights](weights_instance2_{scale}.png)\n"]
     deterministic = best + ours
     if deterministic:
-        table = F.success_per_instance(deterministic, _label_deterministic)
-        steps = F.mean_steps_per_instance(deterministic, _label_deterministic)
-        F.plot_instances(table, out / f"fig8_instances_{scale}.png", "Deterministic: success per instance (paper Fig. 8)")
-        sections += ["## Deterministic: success per instance (paper Fig. 8), mean steps of the successful plans\n",
-                     F.markdown_instance_table(table, steps), f"\n![Fig. 8](fig8_instances_{scale}.png)\n"]
+        sections += _instance_section(
+            deterministic, _label_deterministic, out / f"fig8_instances_{scale}.png",
+            "Deterministic: success per instance (paper Fig. 8)",
+            "Deterministic: success per instance (paper Fig. 8), mean steps of the successful plans", "Fig. 8",
+        )
     stochastic = best + ours + episodes
     if stochastic:
-        table = F.success_per_instance(stochastic, _label_stochastic)
-        steps = F.mean_steps_per_instance(stochastic, _label_stochastic)
-        F.plot_instances(table, out / f"stochastic_{scale}.png", "Stochastic: success per instance")
-        sections += ["## Stochastic: success per instance (open loop = plan once and execute)\n",
-                     F.markdown_instance_table(table, steps), f"\n![stochastic](stochastic_{scale}.png)\n"]
+        sections += _instance_section(
+            stochastic, _label_stochastic, out / f"stochastic_{scale}.png",
+            "Stochastic: success per instance",
+            "Stochastic: success per instance (open loop = plan once and execute)", "stochastic",
+        )
     if episodes:
         table = F.success_per_instance(episodes, _label_episode)
         medians = F.mean_steps_per_instance(episodes, _label_episode, statistics.median)
