@@ -35,7 +35,7 @@ def main() -> None:
 
     from tamp_mj import load_problem
     from tamp_mj.planners import get_planner
-    from tamp_mj.planners.jaxplan_backprop import forget_compiled
+    from tamp_mj.planners.jaxplan.backprop import forget_compiled
 
     planners = {
         "jaxplan-paper": {"epochs": args.epochs},

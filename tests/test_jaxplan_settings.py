@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from tamp_mj.errors import PlanningError
-from tamp_mj.planners.jaxplan_cache import cache_dir
-from tamp_mj.planners.jaxplan_instance import limited_instance
-from tamp_mj.planners.jaxplan_settings import load_settings
-from tamp_mj.planners.jaxplan_skeleton import skeleton_from_plan
+from tamp_mj.planners.jaxplan.cache import cache_dir
+from tamp_mj.planners.jaxplan.instance import limited_instance
+from tamp_mj.planners.jaxplan.settings import load_settings
+from tamp_mj.planners.jaxplan.skeleton import skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import load_problem
 from tamp_mj.rddl_files import RDDL_DIR, instance_path

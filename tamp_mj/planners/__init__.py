@@ -17,8 +17,9 @@ Planner = Callable[[Problem, "SymbolicState | None", int, Mapping[str, Any]], Pl
 # dependencies (JAX) load only for runs that use it.
 PLANNERS: dict[str, str] = {
     "reference": "tamp_mj.planners.reference:plan_reference",
-    "jaxplan": "tamp_mj.planners.jaxplan:plan_jaxplan",
-    "jaxplan-paper": "tamp_mj.planners.jaxplan_paper:plan_jaxplan_paper",
+    "jaxplan": "tamp_mj.planners.jaxplan.guided:plan_jaxplan",
+    "jaxplan-guided": "tamp_mj.planners.jaxplan.guided:plan_jaxplan",
+    "jaxplan-paper": "tamp_mj.planners.jaxplan.paper:plan_jaxplan_paper",
 }
 
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from tamp_mj.actions import Action, MOVE_ACTIONS, boolean_parts, split
 from tamp_mj.errors import PlanningError
-from tamp_mj.planners.jaxplan_import import planner as jp
+from tamp_mj.planners.jaxplan.library import planner as jp
 from tamp_mj.problem import Problem
 
 # The key under which a skeleton travels in JaxPlan's policy hyper-parameters: a

@@ -5,10 +5,10 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
-from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judged, result_info
-from tamp_mj.planners.jaxplan_settings import load_settings
-from tamp_mj.planners.jaxplan_skeleton import JaxSkeletonPlan, skeleton_from_plan
+from tamp_mj.planners.jaxplan.backprop import compiled_planner, optimise, plan_actions
+from tamp_mj.planners.jaxplan.judge import judged, result_info
+from tamp_mj.planners.jaxplan.settings import load_settings
+from tamp_mj.planners.jaxplan.skeleton import JaxSkeletonPlan, skeleton_from_plan
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState

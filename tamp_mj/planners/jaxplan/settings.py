@@ -11,7 +11,7 @@ from typing import Any, Mapping
 
 from tamp_mj.errors import PlanningError
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent.parent / "configs"
+CONFIG_DIR = Path(__file__).resolve().parents[3] / "configs"
 
 # Option names a caller may override, and the settings field each one sets.
 OVERRIDES = {

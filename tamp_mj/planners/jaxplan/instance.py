@@ -7,7 +7,7 @@ import re
 from pathlib import Path
 
 from tamp_mj.errors import PlanningError
-from tamp_mj.planners.jaxplan_cache import cache_dir
+from tamp_mj.planners.jaxplan.cache import cache_dir
 
 _LIMIT = re.compile(r"max-nondef-actions\s*=\s*[^;]+;")
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from tamp_mj.planners.base import PlanResult
-from tamp_mj.planners.jaxplan_backprop import compiled_planner, optimise, plan_actions
-from tamp_mj.planners.jaxplan_judge import judged, result_info
-from tamp_mj.planners.jaxplan_settings import load_settings
+from tamp_mj.planners.jaxplan.backprop import compiled_planner, optimise, plan_actions
+from tamp_mj.planners.jaxplan.judge import judged, result_info
+from tamp_mj.planners.jaxplan.settings import load_settings
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 

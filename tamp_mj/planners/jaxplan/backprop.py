@@ -15,11 +15,11 @@ import optax
 
 from tamp_mj.actions import Action, BOOLEAN_ACTIONS
 from tamp_mj.errors import PlanningError
-from tamp_mj.planners.jaxplan_cache import enable_compilation_cache
-from tamp_mj.planners.jaxplan_import import logic
-from tamp_mj.planners.jaxplan_import import planner as jp
-from tamp_mj.planners.jaxplan_instance import limited_instance
-from tamp_mj.planners.jaxplan_settings import JaxPlanSettings
+from tamp_mj.planners.jaxplan.cache import enable_compilation_cache
+from tamp_mj.planners.jaxplan.library import logic
+from tamp_mj.planners.jaxplan.library import planner as jp
+from tamp_mj.planners.jaxplan.instance import limited_instance
+from tamp_mj.planners.jaxplan.settings import JaxPlanSettings
 from tamp_mj.problem import Problem, load_problem
 from tamp_mj.rddl_files import RDDL_DIR
 from tamp_mj.symbolic_state import SymbolicState

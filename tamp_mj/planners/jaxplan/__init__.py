@@ -1,0 +1,1 @@
+"""Planners built on pyRDDLGym-jax (JaxPlan): the paper's vanilla setup and skeleton-guided JaxPlan."""
