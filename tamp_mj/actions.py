@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import difflib
+import math
 from typing import Mapping
 
+import numpy as np
 from pyRDDLGym.core.compiler.model import RDDLPlanningModel
+
+from tamp_mj.errors import PreconditionError
 
 Action = dict[str, bool | float]
 """One step of a plan: grounded action names ('pick-up___c0', 'move_x') to values."""
@@ -79,3 +84,43 @@ def describe(action: Mapping[str, bool | float]) -> str:
     if dx or dy:
         parts.append(f"move({dx:g}, {dy:g})")
     return " + ".join(parts) if parts else "noop"
+
+
+def action_kinds(model: RDDLPlanningModel) -> dict[str, str]:
+    """Every grounded action of a model and its range ('bool', 'real' or 'int')."""
+    return {name: model.action_ranges[split(name)[0]] for name in model.ground_vars_with_values(model.action_fluents)}
+
+
+def validated(action: object, kinds: Mapping[str, str], step: int) -> Action:
+    """`action` with each value as its action's type; PreconditionError naming the action and the reason
+    for a name the domain does not have, a value of the wrong type, or a number that is not finite."""
+    if not isinstance(action, Mapping):
+        raise PreconditionError(step, "action", f"must map action names to values, got {type(action).__name__}")
+    checked: Action = {}
+    for name, value in action.items():
+        if not isinstance(name, str) or name not in kinds:
+            close = difflib.get_close_matches(str(name), list(kinds), n=1)
+            hint = f"; did you mean {close[0]}?" if close else f"; its actions are {', '.join(kinds)}"
+            raise PreconditionError(step, repr(name), f"not an action of the domain{hint}")
+        checked[name] = _typed_value(name, value, kinds[name], step)
+    return checked
+
+
+def _typed_value(name: str, value: object, kind: str, step: int) -> bool | float | int:
+    """A value as its action's type; a string, a bool for a number or a non-finite number is refused."""
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value.item()
+    is_bool = isinstance(value, (bool, np.bool_))
+    if kind == "bool":
+        if not is_bool:
+            raise PreconditionError(step, name, f"must be true or false, got {value!r} ({type(value).__name__})")
+        return bool(value)
+    if is_bool or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise PreconditionError(step, name, f"must be a {kind} number, got {value!r} ({type(value).__name__})")
+    if not math.isfinite(float(value)):
+        raise PreconditionError(step, name, f"must be a finite number, got {float(value)}")
+    if kind == "int":
+        if float(value) != int(value):
+            raise PreconditionError(step, name, f"must be an integer, got {value!r}")
+        return int(value)
+    return float(value)

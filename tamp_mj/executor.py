@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Protocol, Sequence
 
 import mujoco
@@ -62,9 +62,12 @@ class Mismatch:
     fluent: str
     predicted: bool | float
     physical: bool | float
+    when: str = "after the step"
+    """When physics was read: 'after the step', or 'before replanning' (found by resync)."""
 
     def __str__(self) -> str:
-        return f"step {self.step}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}"
+        late = "" if self.when == "after the step" else f" ({self.when})"
+        return f"step {self.step}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}{late}"
 
 
 @dataclass(frozen=True)
@@ -145,6 +148,7 @@ class Executor:
 
     def step(self, action: Action) -> StepRecord:
         """Predicts a step symbolically, enacts the predicted outcome in physics, and compares the two."""
+        action = self.simulator.check(action)
         started = time.perf_counter()
         observer_before = self.timing.observer
         index, before = len(self.records), self.simulator.state
@@ -182,14 +186,24 @@ class Executor:
     def resync(self) -> SymbolicState:
         """Makes the prediction start from where physics is, for replanning; returns that state.
 
+        A fluent on which physics now disagrees with the last step's prediction (a can pushed after
+        the step was checked) is first added to that step's record, so no disagreement goes unreported.
         Fluents on which the mirror agreed keep their predicted values: physics matches them within
         tolerance, and an exact planner must not chase sub-millimetre servo noise (a tip 0.0005
         units behind a can it touched would make it back off and realign). Every fluent on which
-        physics disagreed takes the physical value."""
+        physics disagreed takes the physical value; StateError, and nothing changed, if the result
+        is no state of the domain."""
         values = read_fluents(self.scene, self.data)
         if self.records:
             last = self.records[-1]
-            disagreed = {m.fluent for m in compare(last.step, last.predicted, values)}
+            found = compare(last.step, last.predicted, values)
+            known = {m.fluent for m in last.mismatches}
+            late = tuple(replace(m, when="before replanning") for m in found if m.fluent not in known)
+            if late:
+                # The record is the object the caller already holds (its run's list): extending it in
+                # place is what makes the late disagreement count in that run's consistency.
+                object.__setattr__(last, "mismatches", last.mismatches + late)
+            disagreed = {m.fluent for m in found}
             values = {name: (value if name in disagreed else last.predicted[name]) for name, value in values.items()}
         state = state_of(self.problem, values)
         self.simulator.set_state(state)
@@ -344,14 +358,16 @@ class Executor:
 
 
 def compare(step: int, predicted: FluentValues, physical: FluentValues) -> tuple[Mismatch, ...]:
-    """Every fluent whose physical value differs from the predicted one: booleans exactly, positions within tolerance."""
+    """Every fluent whose physical value differs from the predicted one: booleans exactly, positions within
+    tolerance; a value that is not a finite number never agrees."""
     mismatches = []
     for name, value in predicted.items():
         seen = physical[name]
         if isinstance(value, (bool, np.bool_)):
             differs = bool(value) != bool(seen)
         else:
-            differs = abs(float(value) - float(seen)) > POSITION_TOLERANCE
+            # Written so that NaN, which compares false with everything, counts as a disagreement.
+            differs = not abs(float(value) - float(seen)) <= POSITION_TOLERANCE
         if differs:
             mismatches.append(Mismatch(step, name, value, seen))
     return tuple(mismatches)

@@ -20,7 +20,7 @@ from tamp_mj.errors import InstanceError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.rddl_files import domain_path, instance_path
 from tamp_mj.symbolic_state import SymbolicState
-from tamp_mj.validation import validate_fluents
+from tamp_mj.validation import state_violations, validate_fluents
 
 
 @dataclass(frozen=True)
@@ -76,18 +76,68 @@ def _parse(text: str, path: Path) -> object:
         raise InstanceError(path, "syntax", _library_message(error)) from error
 
 
-def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
-    """Parses the domain alone first, so a syntax error is blamed on the right file."""
+_NAME = r"([A-Za-z_][\w-]*)"
+
+
+def _blocks(kind: str, text: str) -> list[str]:
+    """The names of the `kind NAME { ... }` blocks of an RDDL text (comments removed)."""
+    return re.findall(rf"(?<![\w-]){kind}\s+{_NAME}\s*\{{", text)
+
+
+def _read_text(path: Path) -> str:
+    """A file's text without its comments; InstanceError naming the file if it cannot be read."""
     try:
-        domain_text = domain.read_text(encoding="utf-8")
+        return re.sub(r"//[^\n]*", "", path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as error:
-        raise InstanceError(domain, "file", str(error)) from error
+        raise InstanceError(path, "file", str(error)) from error
+
+
+def _check_domain_file(domain: Path, text: str) -> str:
+    """The domain's name; InstanceError naming the domain file if it is not one well-formed domain."""
+    names = _blocks("domain", text)
+    if len(names) != 1:
+        if names:
+            reason = f"{len(names)} domain blocks ({', '.join(names)}); a domain file holds one domain"
+        elif not text.strip():
+            reason = "no 'domain NAME { ... }' block: the file is empty"
+        elif _blocks("instance", text):
+            reason = "no 'domain NAME { ... }' block, but an instance block: is it an instance file?"
+        else:
+            reason = "no 'domain NAME { ... }' block"
+        raise InstanceError(domain, "domain", reason)
     try:
-        _parse(re.sub(r"//.*", "", domain_text), domain)
+        _parse(text, domain)
     except InstanceError as error:
         # A domain alone lacks the instance blocks; only a syntax error is its fault.
         if isinstance(error.__cause__, RDDLParseError):
             raise
+    try:
+        RDDLReader(str(domain))
+    except RDDLParseError as error:
+        # The same: alone, a domain has no instance or non-fluents block; a missing reward, cpfs or pvariables is its own.
+        if not re.search(r"(instance|non-fluents) \{", str(error)):
+            raise InstanceError(domain, "structure", _library_message(error)) from error
+    return names[0]
+
+
+def _check_instance_file(instance: Path, text: str, domain_name: str) -> None:
+    """InstanceError naming the instance file unless it holds one instance (and at most one non-fluents block) of `domain_name`."""
+    for kind in ("instance", "non-fluents"):
+        names = _blocks(kind, text)
+        if len(names) > 1:
+            raise InstanceError(instance, kind, f"{len(names)} {kind} blocks ({', '.join(names)}); an instance file holds one")
+    if not _blocks("instance", text):
+        hint = ": the file is empty" if not text.strip() else (": is it a domain file?" if _blocks("domain", text) else "")
+        raise InstanceError(instance, "instance", f"no 'instance NAME {{ ... }}' block{hint}")
+    for named in re.findall(rf"(?<![\w-])domain\s*=\s*{_NAME}\s*;", text):
+        if named != domain_name:
+            raise InstanceError(instance, "domain", f"not a {domain_name} instance (its domain is {named})")
+
+
+def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
+    """Checks each file alone first, so an error is blamed on the right one, then reads both together."""
+    domain_name = _check_domain_file(domain, _read_text(domain))
+    _check_instance_file(instance, _read_text(instance), domain_name)
     try:
         text = RDDLReader(str(domain), str(instance)).rddltxt
     except Exception as error:
@@ -104,7 +154,11 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
     dom, inst = domain_path(domain), instance_path(instance)
     model = _read_model(dom, inst)
     if model.domain_name != "can_storage":
-        raise InstanceError(inst, "domain", f"expected a can_storage instance, got domain {model.domain_name}")
+        raise InstanceError(dom, "domain", f"not a can_storage domain (it defines {model.domain_name})")
+    if not model.horizon >= 1:
+        raise InstanceError(inst, "horizon", f"must be at least 1 step, got {model.horizon}")
+    if not 0.0 <= model.discount <= 1.0:
+        raise InstanceError(inst, "discount", f"must be within [0, 1], got {model.discount}")
     try:
         values = RDDLValueInitializer(model).initialize()
     except Exception as error:
@@ -115,7 +169,7 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
         raise InstanceError(inst, "objects", "an instance needs at least one shelf")
     validate_fluents(inst, shelves, cans, values)
     sizes_x, sizes_y = np.atleast_1d(values["SIZE_X_c"]), np.atleast_1d(values["SIZE_Y_c"])
-    return Problem(
+    problem = Problem(
         domain_path=dom,
         instance_path=inst,
         stochastic="PICK_UP_DECAY" in values,
@@ -131,3 +185,6 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
         discount=float(model.discount),
         initial=SymbolicState.from_fluents(values, shelves, cans),
     )
+    for fluent, reason in state_violations(problem, problem.initial):
+        raise InstanceError(inst, fluent, reason)
+    return problem

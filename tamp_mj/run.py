@@ -7,10 +7,9 @@ import os
 # Off-screen rendering needs no display; set before anything imports MuJoCo.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
-from dataclasses import dataclass, field  # noqa: E402
+from dataclasses import dataclass, field, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any, Sequence  # noqa: E402
 
@@ -19,8 +18,11 @@ import numpy as np  # noqa: E402
 from tamp_mj.abstraction import read_fluents  # noqa: E402
 from tamp_mj.errors import StateError, TampError, UsageError  # noqa: E402
 from tamp_mj.executor import Executor, StepRecord, consistency_rate  # noqa: E402
+from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
+from tamp_mj.planners.options import schema_of  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
+from tamp_mj.rddl_files import domain_path, instance_path  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 USAGE = (
@@ -28,6 +30,20 @@ USAGE = (
     "[domain=deterministic|stochastic|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
     "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
 )
+
+RUN_OPTIONS = {
+    "instance": "0..3 (the paper's instances) or the path of an instance file (default 0)",
+    "domain": "deterministic, stochastic or the path of a domain file (default deterministic)",
+    "plan": "the planner, also as --plan NAME (default reference)",
+    "seed": f"0..{2**32 - 1}: the noise of the stochastic domain and the planner's (default 0)",
+    "render": "true|false: write run.mp4 and frames/ (default true)",
+    "out": "the output directory (default out); a finished run replaces the previous run's files there",
+    "replan": "K >= 1: replan every K steps from the state physics reads back (default: plan once)",
+    "on_mismatch": "continue|stop: what a disagreement of the mirror does (default continue)",
+}
+
+MAX_SEED = 2**32 - 1
+"""JAX's random keys take 32-bit seeds."""
 
 
 @dataclass(frozen=True)
@@ -46,7 +62,38 @@ class Options:
 
 
 def parse_args(argv: Sequence[str]) -> Options:
-    """Reads key=value options and `--plan NAME`; UsageError names the offending option."""
+    """Reads key=value options and `--plan NAME`, and checks every one, the planner's included, before
+    anything runs; UsageError (or InstanceError for a file) names the first offending option."""
+    values = _key_values(argv)
+    planner_options = {k: v for k, v in values.items() if k not in RUN_OPTIONS}
+    replan = _integer("replan", values["replan"], minimum=1) if "replan" in values else None
+    if replan is not None:
+        planner_options["replan"] = replan
+    mismatch = values.get("on_mismatch", "continue")
+    if mismatch not in ("continue", "stop"):
+        raise UsageError("on_mismatch", f"must be continue or stop, got {mismatch!r}")
+    instance, domain = values.get("instance", "0"), values.get("domain", "deterministic")
+    instance_path(instance)
+    domain_path(domain)
+    out = values.get("out", "out")
+    if not out:
+        raise UsageError("out", "must name a directory")
+    plan = values.get("plan", "reference")
+    return Options(
+        instance=instance,
+        domain=domain,
+        plan=plan,
+        seed=_integer("seed", values.get("seed", "0"), minimum=0, maximum=MAX_SEED),
+        render=_boolean("render", values.get("render", "true")),
+        out=Path(out),
+        replan=replan,
+        stop_at_mismatch=mismatch == "stop",
+        planner_options=_planner_options(plan, planner_options),
+    )
+
+
+def _key_values(argv: Sequence[str]) -> dict[str, str]:
+    """The command line's key=value pairs (with --plan NAME as plan=NAME); UsageError for anything else or a key given twice."""
     values: dict[str, str] = {}
     args = list(argv)
     while args:
@@ -55,44 +102,38 @@ def parse_args(argv: Sequence[str]) -> Options:
             raise UsageError("help", USAGE)
         if arg == "--plan" or arg.startswith("--plan="):
             if "=" in arg:
-                values["plan"] = arg.split("=", 1)[1]
+                key, value = "plan", arg.split("=", 1)[1]
             elif args:
-                values["plan"] = args.pop(0)
+                key, value = "plan", args.pop(0)
             else:
                 raise UsageError("--plan", "needs a planner name")
-        elif "=" in arg and not arg.startswith("-"):
-            key, value = arg.split("=", 1)
-            values[key.strip()] = value.strip()
+        elif "=" in arg and not arg.startswith("-") and arg.split("=", 1)[0].strip():
+            key, value = (part.strip() for part in arg.split("=", 1))
         else:
             raise UsageError(arg, f"expected key=value or --plan NAME; {USAGE}")
-    own = {"instance", "domain", "plan", "seed", "render", "out", "replan", "on_mismatch"}
-    planner_options = {k: _typed(v) for k, v in values.items() if k not in own}
-    replan = _integer("replan", values["replan"], minimum=1) if "replan" in values else None
-    if replan is not None:
-        planner_options["replan"] = replan
-    mismatch = values.get("on_mismatch", "continue")
-    if mismatch not in ("continue", "stop"):
-        raise UsageError("on_mismatch", f"must be continue or stop, got {mismatch!r}")
-    return Options(
-        instance=values.get("instance", "0"),
-        domain=values.get("domain", "deterministic"),
-        plan=values.get("plan", "reference"),
-        seed=_integer("seed", values.get("seed", "0"), minimum=0),
-        render=_boolean("render", values.get("render", "true")),
-        out=Path(values.get("out", "out")),
-        replan=replan,
-        stop_at_mismatch=mismatch == "stop",
-        planner_options=planner_options,
-    )
+        if key in values:
+            raise UsageError(key, f"given twice ({values[key]!r} and {value!r})")
+        values[key] = value
+    return values
 
 
-def _integer(key: str, text: str, minimum: int) -> int:
+def _planner_options(plan: str, given: dict[str, str]) -> dict[str, Any]:
+    """The planner's options, checked and typed by its schema; a planner without one gets them typed loosely."""
+    schema = schema_of(get_planner(plan))
+    if schema is None:
+        return {key: _typed(value) for key, value in given.items()}
+    return schema.parse(given, elsewhere=RUN_OPTIONS)
+
+
+def _integer(key: str, text: str, minimum: int, maximum: int | None = None) -> int:
     try:
         value = int(text)
     except ValueError:
         raise UsageError(key, f"must be an integer, got {text!r}") from None
     if value < minimum:
         raise UsageError(key, f"must be at least {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise UsageError(key, f"must be at most {maximum}, got {value}")
     return value
 
 
@@ -112,6 +153,28 @@ def _typed(text: str) -> Any:
         except ValueError:
             pass
     return {"true": True, "false": False}.get(text.lower(), text)
+
+
+def help_text(argv: Sequence[str]) -> str:
+    """Usage, the run's own options and, for the planner that `--plan` names, its options."""
+    lines = [USAGE, "", "options:"]
+    width = max(len(name) for name in RUN_OPTIONS)
+    lines += [f"  {name:<{width}}  {text}" for name, text in RUN_OPTIONS.items()]
+    args = list(argv)
+    plan = next((a.split("=", 1)[1] for a in args if a.startswith("--plan=")), None)
+    if "--plan" in args and args.index("--plan") + 1 < len(args):
+        plan = args[args.index("--plan") + 1]
+    try:
+        schema = schema_of(get_planner(plan)) if plan else None
+    except TampError as error:
+        lines += ["", f"({error})"]
+        schema = None
+    if schema is not None:
+        lines += ["", f"options of the {plan} planner:", schema.describe()]
+    elif not plan:
+        lines += ["", "each planner's options: python -m tamp_mj.run --plan NAME --help"]
+    lines += ["", "exit status: 0 goal reached and the mirror agreed at every step, 1 otherwise, 2 bad input"]
+    return "\n".join(lines)
 
 
 @dataclass
@@ -282,7 +345,9 @@ def report(result: RunResult) -> dict[str, Any]:
                 "settled": r.settled,
                 "sim_seconds": r.sim_seconds,
                 "goal_reached": r.goal_reached,
-                "mismatches": [{"fluent": m.fluent, "predicted": m.predicted, "physical": m.physical} for m in r.mismatches],
+                "mismatches": [
+                    {"fluent": m.fluent, "predicted": m.predicted, "physical": m.physical, "when": m.when} for m in r.mismatches
+                ],
                 "predicted": r.predicted,
                 "physical": r.physical,
             }
@@ -291,29 +356,44 @@ def report(result: RunResult) -> dict[str, Any]:
     }
 
 
-def _json_default(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command; 0 when the goal is reached and the mirror always agreed, 1 when not, 2 on bad input."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if "-h" in argv or "--help" in argv:
+        print(help_text(argv))
+        return 0
     try:
-        options = parse_args(sys.argv[1:] if argv is None else argv)
-        options.out.mkdir(parents=True, exist_ok=True)
-        result = execute(options)
+        options = parse_args(argv)
+        output = OutputDir.prepare(options.out)
     except TampError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
+        return _bad_input(error)
+    try:
+        # The run writes into the staging directory; the previous run's files stay until it is done.
+        result = execute(replace(options, out=output.staging))
+        print(summary(result))
+        write_json(output.staging / "report.json", report(result))
+    except TampError as error:
+        output.discard()
+        return _bad_input(error)
     except OSError as error:
+        output.discard()
         print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
-        return 2
-    print(summary(result))
-    path = options.out / "report.json"
-    path.write_text(json.dumps(report(result), indent=2, default=_json_default))
-    print(f"wrote {path}" + (f" and {result.video}" if result.video else ""), file=sys.stderr)
+        return 1
+    except BaseException:
+        output.discard()
+        raise
+    replaced = output.commit()
+    if replaced:
+        print(f"replaced the previous run's {', '.join(replaced)} in {options.out}", file=sys.stderr)
+    written = [options.out / "report.json"] + ([options.out / result.video.name] if result.video else [])
+    print(f"wrote {' and '.join(str(p) for p in written)}", file=sys.stderr)
     return 0 if result.success else 1
+
+
+def _bad_input(error: TampError) -> int:
+    """Prints the error and returns the bad-input status."""
+    print(f"error: {error}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

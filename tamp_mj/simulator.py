@@ -9,10 +9,11 @@ from typing import Mapping
 import numpy as np
 from pyRDDLGym.core.env import RDDLEnv
 
-from tamp_mj.actions import CONDITIONS, boolean_parts, describe, split
+from tamp_mj.actions import CONDITIONS, Action, action_kinds, boolean_parts, describe, split, validated
 from tamp_mj.errors import PreconditionError
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
+from tamp_mj.validation import check_state
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,7 @@ class Simulator:
         self.problem = problem
         # The problem's model is already parsed and validated; the environment reuses it.
         self.env = RDDLEnv(problem.model, None)
+        self.action_kinds = action_kinds(problem.model)
         self.steps = 0
         self.reset(seed)
 
@@ -48,12 +50,21 @@ class Simulator:
         return SymbolicState.from_fluents(self.env.sampler.subs, self.problem.shelves, self.problem.cans)
 
     def set_state(self, state: SymbolicState) -> None:
-        """Makes `state` the current state, for replanning from where physics is."""
+        """Makes `state` the current state, for replanning from where physics is; StateError, and nothing
+        changed, if it breaks a rule every instance obeys."""
+        check_state(self.problem, state)
         self.env.sampler.subs.update(state.to_fluents(self.problem.shelves, self.problem.cans))
         self.env.done = False
 
+    def check(self, action: object) -> Action:
+        """`action` with its values typed; PreconditionError naming the action if the domain has no such
+        action, a value has the wrong type, or a number is not finite."""
+        return validated(action, self.action_kinds, self.steps)
+
     def step(self, action: Mapping[str, bool | float], strict: bool = False) -> Transition:
-        """Applies one step. With `strict`, an action that would do nothing raises and changes nothing."""
+        """Applies one step. A malformed action raises and changes nothing; so, with `strict`, does an
+        action that would do nothing."""
+        action = self.check(action)
         sampler = self.env.sampler
         saved = (copy.deepcopy(sampler.subs), self.env.done, self.env.timestep, sampler.rng.bit_generator.state)
         self.env.done = False

@@ -46,7 +46,8 @@ def test_a_reference_run_prints_the_table_and_summary_and_writes_report_json(tmp
     ],
 )
 def test_bad_input_is_one_line_on_stderr_with_status_2(args, message):
-    done = cli("render=false", *args)
+    rendering = [] if any(a.startswith("render=") for a in args) else ["render=false"]
+    done = cli(*rendering, *args)
     assert done.returncode == 2
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
     assert "Traceback" not in done.stderr
@@ -59,9 +60,9 @@ def test_a_planner_whose_module_is_not_written_yet_says_so(monkeypatch):
 
 
 def test_options_read_key_values_and_pass_replan_and_unknown_keys_to_the_planner():
-    options = run.parse_args(["instance=2", "--plan", "jaxplan", "seed=4", "replan=3", "config=fast", "on_mismatch=stop"])
+    options = run.parse_args(["instance=2", "--plan", "jaxplan", "seed=4", "replan=3", "config=jaxplan", "on_mismatch=stop"])
     assert (options.instance, options.plan, options.seed, options.replan, options.stop_at_mismatch) == ("2", "jaxplan", 4, 3, True)
-    assert options.planner_options == {"config": "fast", "replan": 3}
+    assert options.planner_options == {"config": "jaxplan", "replan": 3}
     with pytest.raises(UsageError, match="replan"):
         run.parse_args(["replan=0"])
 

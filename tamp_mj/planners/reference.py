@@ -8,9 +8,10 @@ import numpy as np
 
 from tamp_mj import actions as A
 from tamp_mj.actions import Action
-from tamp_mj.errors import PlanningError, PreconditionError, UsageError
+from tamp_mj.errors import PlanningError, PreconditionError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.planners.base import PlanResult
+from tamp_mj.planners.options import REPLAN, OptionSchema
 from tamp_mj.problem import Problem, load_problem
 from tamp_mj.simulator import Simulator
 from tamp_mj.symbolic_state import SymbolicState
@@ -207,14 +208,12 @@ def reference_plan(problem: Problem, state: SymbolicState | None = None) -> list
 
 
 # run.py passes replan=K to every planner; the reference planner needs no other option.
-OPTIONS = frozenset({"replan"})
+OPTIONS = OptionSchema("reference", {"replan": REPLAN})
 
 
+@OPTIONS.planner
 def plan_reference(problem: Problem, state: SymbolicState | None, seed: int, options: dict) -> PlanResult:
     """The reference planner behind the common planner signature; the seed is unused, it is exact."""
-    unknown = sorted(set(options) - OPTIONS)
-    if unknown:
-        raise UsageError(unknown[0], "not an option of the reference planner, which takes none")
     started = time.perf_counter()
     actions = reference_plan(problem, state)
     return PlanResult("reference", actions, time.perf_counter() - started)

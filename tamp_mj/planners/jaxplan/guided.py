@@ -7,8 +7,9 @@ from typing import Any, Mapping
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan.backprop import compiled_planner, optimise, plan_actions
 from tamp_mj.planners.jaxplan.judge import judged, result_info
-from tamp_mj.planners.jaxplan.settings import load_settings
+from tamp_mj.planners.jaxplan.settings import SETTING_OPTIONS, load_settings
 from tamp_mj.planners.jaxplan.skeleton import JaxSkeletonPlan, skeleton_from_plan
+from tamp_mj.planners.options import REPLAN, OptionSchema, boolean, choice, integer
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
@@ -22,6 +23,14 @@ PATIENCE = 10
 # near zero, so JaxPlan must find every move by itself (it does on instances 0 and 2 only).
 DEFAULT_INIT = "reference"
 
+OPTIONS = OptionSchema("jaxplan", {
+    **SETTING_OPTIONS,
+    "init": choice("the moves' start: the reference plan's moves, or near zero", "reference", "cold"),
+    "patience": integer("iterations to go on once a plan reaches the goal", minimum=0),
+    "progress": boolean("a progress bar while optimising"),
+    "replan": REPLAN,
+})
+
 
 def _back_off(problem: Problem) -> float:
     """How far short of a can the warm start stops a grasp approach.
@@ -33,6 +42,7 @@ def _back_off(problem: Problem) -> float:
     return 0.0 if problem.stochastic else 0.5 * problem.epsilon
 
 
+@OPTIONS.planner
 def plan_jaxplan(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
 ) -> PlanResult:

@@ -7,11 +7,18 @@ from typing import Any, Mapping
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.jaxplan.backprop import compiled_planner, optimise, plan_actions
 from tamp_mj.planners.jaxplan.judge import judged, result_info
-from tamp_mj.planners.jaxplan.settings import load_settings
+from tamp_mj.planners.jaxplan.settings import SETTING_OPTIONS, load_settings
+from tamp_mj.planners.options import REPLAN, OptionSchema, boolean
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
 DEFAULT_CONFIG = "jaxplan_paper"
+
+OPTIONS = OptionSchema("jaxplan-paper", {
+    **SETTING_OPTIONS,
+    "progress": boolean("a progress bar while optimising"),
+    "replan": REPLAN,
+})
 
 # The last plan of each compiled planner, to warm-start the next replanning call.
 _last_params: dict[int, Any] = {}
@@ -27,6 +34,7 @@ def _warm_start(compiled, executed: int) -> Any:
     return params
 
 
+@OPTIONS.planner
 def plan_jaxplan_paper(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
 ) -> PlanResult:

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from tamp_mj.errors import PlanningError
+from tamp_mj.planners.options import Option, boolean, integer, real, text
 
 CONFIG_DIR = Path(__file__).resolve().parents[3] / "configs"
 
@@ -29,6 +30,34 @@ OVERRIDES = {
     "surrogate": "surrogate",
     "max_nondef": "max_nondef_actions",
     "max_nondef_actions": "max_nondef_actions",
+}
+
+
+
+def _optax_optimizer(name: str) -> None:
+    import optax  # only a check that uses it pays for the import
+
+    if not callable(getattr(optax, name, None)) or name.startswith("_"):
+        raise ValueError(f"optax has no optimizer {name!r} (adam, sgd, rmsprop, adamw, ...)")
+
+
+# The overrides as planner options: types and ranges, checked before a planner runs.
+SETTING_OPTIONS: dict[str, Option] = {
+    "config": text("a .cfg in configs/ (by name) or a path", check=lambda name: config_path(name)),
+    "weight": real("the fuzzy logic's sigmoid weight", above=0),
+    "lr": real("the optimiser's learning rate", above=0),
+    "learning_rate": real("the same as lr", above=0),
+    "optimizer": text("an optax optimiser: adam, sgd, rmsprop, ...", check=_optax_optimizer),
+    "epochs": integer("optimisation iterations", minimum=1, maximum=10_000_000),
+    "batch": integer("rollouts per training batch", minimum=1, maximum=65_536),
+    "batch_size": integer("the same as batch", minimum=1, maximum=65_536),
+    "horizon": integer("the plan's length in steps", minimum=1, maximum=100_000),
+    "pgpe": boolean("JaxPlan's zeroth-order PGPE updates"),
+    "ste": boolean("straight-through estimators in the relaxation"),
+    "train_seconds": real("stop optimising after this many seconds", above=0),
+    "surrogate": boolean("plan on the domain's dense surrogate reward"),
+    "max_nondef": integer("0 keeps the instance's limit; k > 0: the compiler sees max-nondef-actions = k", minimum=0),
+    "max_nondef_actions": integer("the same as max_nondef", minimum=0),
 }
 
 
