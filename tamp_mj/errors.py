@@ -57,3 +57,13 @@ class PlannerUnavailable(TampError):
         self.name = name
         self.reason = reason
         super().__init__(f"planner {name!r}: {reason}")
+
+
+class RunsLost(TampError):
+    """A sweep whose worker processes died on some runs: the rest are recorded, the lost ones are not."""
+
+    def __init__(self, path: str | Path, recorded: int, reason: str) -> None:
+        self.path = Path(path)
+        self.recorded = recorded
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}; {recorded} other runs recorded, run the sweep again to retry the lost ones")

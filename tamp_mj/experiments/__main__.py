@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
+from tamp_mj.errors import RunsLost
 from tamp_mj.experiments import grids
 from tamp_mj.experiments.closed_loop import run_episode
+from tamp_mj.experiments.records import read_records
 from tamp_mj.experiments.report import write_report
 from tamp_mj.experiments.sweep import run_sweep
 from tamp_mj.experiments.tasks import plan_once
@@ -22,24 +25,55 @@ EXPERIMENTS = {
 DEFAULT_OUT = Path(__file__).resolve().parent.parent.parent / "docs" / "results"
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Runs the sweeps (resuming from their JSONL files) and writes figures and tables."""
+def _experiment_names(text: str) -> list[str]:
+    """The comma-separated experiment names of --only; argparse reports an unknown one."""
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    unknown = [name for name in names if name not in EXPERIMENTS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"unknown experiment {', '.join(map(repr, unknown)) or 'list'}; choose from {', '.join(EXPERIMENTS)}")
+    return names
+
+
+def _processes(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs the sweeps (resuming from their JSONL files) and writes figures and tables; 1 if runs were lost, 130 if interrupted."""
     parser = argparse.ArgumentParser(prog="python -m tamp_mj.experiments", description=__doc__)
     parser.add_argument("command", nargs="?", default="all", choices=("all", "run", "report"))
     parser.add_argument("--full", action="store_true", help="the paper's full grid (hours; for a GPU or a big machine)")
-    parser.add_argument("--only", default=",".join(EXPERIMENTS), help=f"comma-separated subset of {','.join(EXPERIMENTS)}")
-    parser.add_argument("--processes", type=int, default=2)
+    parser.add_argument("--only", type=_experiment_names, default=list(EXPERIMENTS), help=f"comma-separated subset of {','.join(EXPERIMENTS)}")
+    parser.add_argument("--processes", type=_processes, default=2)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args(argv)
     scale = "full" if args.full else "scaled"
-    if args.command in ("all", "run"):
-        for name in args.only.split(","):
-            make_specs, run = EXPERIMENTS[name]
-            ran = run_sweep(run, make_specs(scale), args.out / f"{name}_{scale}.jsonl", args.processes)
-            print(f"{name}: {ran} new runs")
-    if args.command in ("all", "report"):
-        print(f"wrote {write_report(args.out, scale)}")
+    paths = [args.out / f"{name}_{scale}.jsonl" for name in args.only]
+    status = 0
+    try:
+        if args.command in ("all", "run"):
+            for name, path in zip(args.only, paths):
+                make_specs, run = EXPERIMENTS[name]
+                try:
+                    ran = run_sweep(run, make_specs(scale), path, args.processes)
+                except RunsLost as error:
+                    print(f"error: {error}", file=sys.stderr)
+                    ran, status = error.recorded, 1
+                print(f"{name}: {ran} new runs")
+        if args.command in ("all", "report"):
+            print(f"wrote {write_report(args.out, scale)}")
+    except KeyboardInterrupt:
+        kept = sum(len(read_records(path)) for path in paths)
+        print(f"interrupted, {kept} runs kept", file=sys.stderr)
+        return 130
+    return status
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

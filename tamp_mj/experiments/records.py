@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -23,6 +24,25 @@ def read_records(path: Path) -> list[dict[str, Any]]:
         except json.JSONDecodeError:
             continue
     return records
+
+
+def repair(path: Path) -> int:
+    """Removes a last line that an interruption cut off (it has no newline and is no JSON); returns the bytes removed."""
+    if not path.is_file():
+        return 0
+    data = path.read_bytes()
+    if not data or data.endswith(b"\n"):
+        return 0
+    start = data.rfind(b"\n") + 1
+    try:
+        json.loads(data[start:])
+    except ValueError:
+        os.truncate(path, start)
+        return len(data) - start
+    # A whole record whose newline was lost: keep it, end the line.
+    with path.open("ab") as handle:
+        handle.write(b"\n")
+    return 0
 
 
 def done_keys(path: Path) -> set[str]:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import multiprocessing
+import json
 import sys
 import time
 from pathlib import Path
@@ -10,7 +10,9 @@ from typing import Any, Callable, Iterable, Mapping
 
 from tqdm import tqdm
 
-from tamp_mj.experiments.records import append_record, pending
+from tamp_mj.errors import RunsLost
+from tamp_mj.experiments.records import append_record, pending, repair
+from tamp_mj.experiments.workers import Death, run_in_workers
 
 RunFunction = Callable[[Mapping[str, Any]], dict[str, Any]]
 
@@ -26,22 +28,38 @@ def _guarded(job: tuple[RunFunction, dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_sweep(run: RunFunction, specs: Iterable[Mapping[str, Any]], path: Path, processes: int = 2) -> int:
-    """Runs the specs not yet in `path` (in `processes` workers; 1 runs inline) and returns how many ran."""
+    """Runs the specs not yet in `path` (in `processes` workers; 1 runs inline) and returns how many ran.
+
+    A run whose worker process dies (the out-of-memory killer, say) is reported when it happens and
+    not recorded, so the next sweep retries it; the others go on, and RunsLost names the dead ones at the end."""
+    cut = repair(path)
+    if cut:
+        print(f"{path}: removed a cut-off last line ({cut} bytes) left by an interrupted sweep", file=sys.stderr)
     todo = pending(specs, path)
     if not todo:
         return 0
     jobs = [(run, spec) for spec in todo]
+    died: list[Death] = []
     bar = tqdm(total=len(jobs), desc=path.stem, file=sys.stderr)
-    if processes <= 1:
-        for job in jobs:
-            append_record(path, _guarded(job))
-            bar.update()
-    else:
-        # spawn: JAX is not fork-safe once it has started its thread pools.
-        context = multiprocessing.get_context("spawn")
-        with context.Pool(processes, maxtasksperchild=None) as pool:
-            for record in pool.imap_unordered(_guarded, jobs):
-                append_record(path, record)
-                bar.update()
-    bar.close()
+
+    def recorded(record: dict[str, Any]) -> None:
+        append_record(path, record)
+        bar.update()
+
+    def lost(death: Death) -> None:
+        died.append(death)
+        bar.write(f"{path.stem}: run {json.dumps(death.job[1], sort_keys=True)} died (its worker process was "
+                  f"{death.cause}); not recorded, the next sweep retries it", file=sys.stderr)
+
+    try:
+        if processes <= 1:
+            for job in jobs:
+                recorded(_guarded(job))
+        else:
+            run_in_workers(_guarded, jobs, processes, recorded, lost)
+    finally:
+        bar.close()
+    if died:
+        specs_text = "; ".join(json.dumps(d.job[1], sort_keys=True) for d in died)
+        raise RunsLost(path, len(jobs) - len(died), f"{len(died)} runs died with their worker process: {specs_text}")
     return len(jobs)
