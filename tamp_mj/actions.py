@@ -99,11 +99,21 @@ def validated(action: object, kinds: Mapping[str, str], step: int) -> Action:
     checked: Action = {}
     for name, value in action.items():
         if not isinstance(name, str) or name not in kinds:
-            close = difflib.get_close_matches(str(name), list(kinds), n=1)
-            hint = f"; did you mean {close[0]}?" if close else f"; its actions are {', '.join(kinds)}"
-            raise PreconditionError(step, repr(name), f"not an action of the domain{hint}")
+            raise PreconditionError(step, str(name), _unknown(name, kinds))
         checked[name] = _typed_value(name, value, kinds[name], step)
     return checked
+
+
+def _unknown(name: object, kinds: Mapping[str, str]) -> str:
+    """Why a name is no action: an object the instance does not have, or a name the domain does not have."""
+    if not isinstance(name, str):
+        return f"action names are text, got {type(name).__name__}"
+    same = [known for known in kinds if split(known)[0] == name.split("___")[0]]
+    if same and same != [name]:
+        return f"not an action of this instance; its {name.split('___')[0]} actions are {', '.join(same)}"
+    close = difflib.get_close_matches(name, list(kinds), n=1)
+    return f"not an action of the domain; did you mean {close[0]}?" if close else (
+        f"not an action of the domain, whose actions are {', '.join(kinds)}")
 
 
 def _typed_value(name: str, value: object, kind: str, step: int) -> bool | float | int:

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import re
+from dataclasses import replace
+
+import numpy as np
 import pytest
 
-from tamp_mj import InstanceError, PreconditionError, Simulator, load_problem
+from tamp_mj import InstanceError, PreconditionError, Simulator, StateError, load_problem
 from tamp_mj import actions as A
 from tamp_mj.rddl_files import DOMAINS, instance_path
 
@@ -119,3 +123,140 @@ def test_an_action_the_domain_does_not_have_is_rejected(instance0):
     with pytest.raises(PreconditionError, match="fly"):
         sim.step({"fly": True})
     assert sim.state == instance0.initial
+
+
+# -- instance and domain files that are the wrong kind of file (issue 10 case 6, case 11, issue 7) ---------
+
+BASIC_ARM_INSTANCE = """
+non-fluents basic_arm_nf {
+    domain = basic_arm;
+    objects { block : {b1, b2}; };
+    non-fluents { REACH = 2.0; };
+}
+instance basic_arm_inst {
+    domain = basic_arm;
+    non-fluents = basic_arm_nf;
+    init-state { at(b1) = true; };
+    max-nondef-actions = 1;
+    horizon = 20;
+    discount = 1.0;
+}
+"""
+
+
+def test_an_instance_of_another_domain_is_rejected_before_pyrddlgym_reads_it(tmp_path):
+    path = write(tmp_path, BASIC_ARM_INSTANCE, "instance.rddl")
+    error = rejected(path)
+    assert str(error) == f"{path}: domain: not a can_storage instance (its domain is basic_arm)"
+
+
+def test_an_instance_whose_domain_line_names_another_domain_is_rejected(tmp_path):
+    text = INSTANCE0.replace("instance can_storage_inst0 {\n    domain = can_storage;", "instance can_storage_inst0 {\n    domain = other;")
+    error = rejected(write(tmp_path, text))
+    assert error.field == "domain" and "its domain is other" in error.reason
+
+
+def test_a_horizon_of_zero_is_rejected(tmp_path):
+    error = rejected(write(tmp_path, edited("horizon = 200;", "horizon = 0;")))
+    assert error.field == "horizon" and "at least 1" in error.reason
+
+
+def test_a_discount_above_one_is_rejected(tmp_path):
+    error = rejected(write(tmp_path, edited("discount = 0.99;", "discount = 1.5;")))
+    assert error.field == "discount"
+
+
+def test_a_file_with_two_instance_blocks_is_rejected_rather_than_running_the_last(tmp_path):
+    second = INSTANCE0.replace("can_storage_inst0", "can_storage_inst9").replace("can_storage_nf0", "can_storage_nf9")
+    error = rejected(write(tmp_path, INSTANCE0 + second))
+    assert error.field == "instance" and "can_storage_inst0, can_storage_inst9" in error.reason
+
+
+def test_a_domain_file_given_as_the_instance_is_rejected(tmp_path):
+    error = rejected(DOMAINS["deterministic"])
+    assert error.field == "instance" and "is it a domain file?" in error.reason
+
+
+@pytest.mark.parametrize("text, reason", [
+    ("", "the file is empty"),
+    ("// only a comment\n", "the file is empty"),
+    (INSTANCE0, "is it an instance file?"),
+])
+def test_a_domain_file_without_a_domain_is_blamed_on_the_domain_file(tmp_path, text, reason):
+    domain = write(tmp_path, text, "d.rddl")
+    error = rejected(instance_path(1), domain)
+    assert error.path == domain and error.field == "domain" and reason in error.reason
+
+
+def test_a_domain_without_a_reward_is_blamed_on_the_domain_file(tmp_path):
+    text = re.sub(r"reward = .*?;\n", "", DOMAINS["deterministic"].read_text(), count=1, flags=re.S)
+    domain = write(tmp_path, text, "d.rddl")
+    error = rejected(instance_path(1), domain)
+    assert error.path == domain and error.field == "structure"
+
+
+# -- actions of the wrong name, type or value (issue 10 cases 3 and 4) ------------------------------------
+
+
+@pytest.mark.parametrize("action, name, reason", [
+    ({"extend-to-shelf": "false"}, "extend-to-shelf", "must be true or false, got 'false'"),
+    ({"extend-to-shelf": 1}, "extend-to-shelf", "must be true or false"),
+    ({"move_x": float("nan")}, "move_x", "must be a finite number, got nan"),
+    ({"move_y": float("inf")}, "move_y", "must be a finite number, got inf"),
+    ({"move_x": True}, "move_x", "must be a real number"),
+    ({"move_x": "2"}, "move_x", "must be a real number"),
+    ({"pick-up___c9": True}, "pick-up___c9", "its pick-up actions are pick-up___c0, pick-up___c1, pick-up___c2"),
+    ({"pickup___c0": True}, "pickup___c0", "did you mean pick-up___c0?"),
+    (["extend-to-shelf"], "action", "must map action names to values"),
+])
+def test_a_malformed_action_is_refused_naming_it_and_changes_nothing(instance0, action, name, reason):
+    sim = Simulator(instance0)
+    for strict in (False, True):
+        with pytest.raises(PreconditionError) as caught:
+            sim.step(action, strict=strict)
+        assert caught.value.action == name and reason in caught.value.reason
+        assert sim.state == instance0.initial and sim.steps == 0
+    assert sim.step(A.extend(), strict=True).state.arm_y == 0.0
+
+
+def test_numpy_values_of_the_right_type_are_accepted(instance0):
+    sim = Simulator(instance0)
+    assert sim.step({"extend-to-shelf": np.bool_(True)}, strict=True).applied
+    assert sim.step({"move_x": np.float32(2.0)}, strict=True).state.arm_x == 2.0
+
+
+# -- set_state with the same rules as an instance (issue 10 case 7) ---------------------------------------
+
+
+def _with_can(state, can, **changes):
+    return replace(state, cans={**state.cans, can: replace(state.cans[can], **changes)})
+
+
+@pytest.mark.parametrize("change, fluent", [
+    (lambda s: replace(s, held_can="c0"), "on-shelf(c0, s1)"),
+    (lambda s: replace(s, working_shelf="s7"), "working-shelf"),
+    (lambda s: replace(s, arm_x=50.0), "x_position_a"),
+    (lambda s: replace(s, arm_y=float("nan")), "y_position_a"),
+    (lambda s: replace(s, arm_y=3.0 - 10.0), "y_position_a"),
+    (lambda s: _with_can(s, "c0", x=float("nan")), "x_position_c(c0)"),
+    (lambda s: _with_can(s, "c2", x=3.5), "x_position_c(c2)"),  # overlaps c1 at (4, 7) on s2
+    (lambda s: _with_can(s, "c0", shelf=None), "on-shelf(c0, ?s)"),
+    (lambda s: replace(s, held_can="c9"), "holding"),
+])
+def test_set_state_refuses_an_impossible_state_and_leaves_the_simulator_as_it_was(instance0, change, fluent):
+    sim = Simulator(instance0)
+    sim.step(A.extend(), strict=True)
+    before = sim.state
+    with pytest.raises(StateError, match=re.escape(fluent)):
+        sim.set_state(change(instance0.initial))
+    assert sim.state == before
+    assert sim.step(A.move(2, 0), strict=True).state.arm_x == 2.0
+
+
+def test_set_state_accepts_a_held_can_and_cans_touching_edge_to_edge(instance0):
+    sim = Simulator(instance0)
+    state = _with_can(instance0.initial, "c2", x=3.0)  # c2 [3, 4] touches c1 [4, 5]
+    sim.set_state(state)
+    held = replace(_with_can(state, "c0", shelf=None, x=2.0, y=1.0), held_can="c0", arm_x=2.0, arm_y=1.0)
+    sim.set_state(held)
+    assert sim.state == held
