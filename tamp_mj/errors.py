@@ -5,6 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 
+def _shown(text: str) -> str:
+    """User-given text as a message shows it: quoted if it holds line breaks or other unprintable characters, so an error stays one line."""
+    return text if text.isprintable() else repr(text)
+
+
 class TampError(Exception):
     """Base class of every error tamp_mj raises on purpose."""
 
@@ -16,7 +21,7 @@ class InstanceError(TampError):
         self.path = Path(path)
         self.field = field
         self.reason = reason
-        super().__init__(f"{self.path}: {field}: {reason}")
+        super().__init__(f"{_shown(str(self.path))}: {field}: {reason}")
 
 
 class StateError(TampError):
@@ -30,7 +35,7 @@ class PreconditionError(TampError):
         self.step = step
         self.action = action
         self.reason = reason
-        super().__init__(f"step {step}: {action}: {reason}")
+        super().__init__(f"step {step}: {_shown(action)}: {reason}")
 
 
 class PlanningError(TampError):
@@ -47,7 +52,7 @@ class UsageError(TampError):
     def __init__(self, field: str, reason: str) -> None:
         self.field = field
         self.reason = reason
-        super().__init__(f"{field}: {reason}")
+        super().__init__(f"{_shown(field)}: {reason}")
 
 
 class PlannerUnavailable(TampError):

@@ -112,7 +112,7 @@ def _key_values(argv: Sequence[str]) -> dict[str, str]:
         else:
             raise UsageError(arg, f"expected key=value or --plan NAME; {USAGE}")
         if key in values:
-            raise UsageError(key, f"given twice ({values[key]!r} and {value!r})")
+            raise UsageError("--plan" if arg.startswith("--plan") else key, f"given twice ({values[key]!r} and {value!r})")
         values[key] = value
     return values
 
