@@ -126,7 +126,8 @@ def _typed_value(name: str, value: object, kind: str, step: int) -> bool | float
             raise PreconditionError(step, name, f"must be true or false, got {value!r} ({type(value).__name__})")
         return bool(value)
     if is_bool or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise PreconditionError(step, name, f"must be a {kind} number, got {value!r} ({type(value).__name__})")
+        wanted = "an integer" if kind == "int" else "a real number"
+        raise PreconditionError(step, name, f"must be {wanted}, got {value!r} ({type(value).__name__})")
     if not math.isfinite(float(value)):
         raise PreconditionError(step, name, f"must be a finite number, got {float(value)}")
     if kind == "int":

@@ -160,10 +160,12 @@ def help_text(argv: Sequence[str]) -> str:
     lines = [USAGE, "", "options:"]
     width = max(len(name) for name in RUN_OPTIONS)
     lines += [f"  {name:<{width}}  {text}" for name, text in RUN_OPTIONS.items()]
-    args = list(argv)
-    plan = next((a.split("=", 1)[1] for a in args if a.startswith("--plan=")), None)
-    if "--plan" in args and args.index("--plan") + 1 < len(args):
-        plan = args[args.index("--plan") + 1]
+    plan = None
+    for arg, following in zip(argv, [*argv[1:], None]):
+        if arg.startswith("--plan="):
+            plan = arg.split("=", 1)[1]
+        elif arg == "--plan" and following is not None:
+            plan = following
     try:
         schema = schema_of(get_planner(plan)) if plan else None
     except TampError as error:
@@ -357,7 +359,8 @@ def report(result: RunResult) -> dict[str, Any]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Runs the command; 0 when the goal is reached and the mirror always agreed, 1 when not, 2 on bad input."""
+    """Runs the command; 0 when the goal is reached and the mirror always agreed, 1 when not, 2 on bad input,
+    130 when interrupted. The output directory changes only when a run completes."""
     argv = sys.argv[1:] if argv is None else list(argv)
     if "-h" in argv or "--help" in argv:
         print(help_text(argv))
@@ -379,6 +382,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         output.discard()
         print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        output.discard()
+        print(f"interrupted; {options.out} is as the previous run left it", file=sys.stderr)
+        return 130
     except BaseException:
         output.discard()
         raise

@@ -99,3 +99,14 @@ def test_help_prints_usage_and_each_planners_options_and_exits_0():
     assert "replan" in done.stdout and "exit status" in done.stdout
     options = run.help_text(["--plan", "jaxplan-paper", "--help"])
     assert "options of the jaxplan-paper planner:" in options and "weight" in options and "real > 0" in options
+
+
+def test_ctrl_c_during_a_run_leaves_the_previous_runs_files(previous_run, monkeypatch, capsys):
+    def interrupted(options, log=print):
+        (options.out / "report.json").write_text("half")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(run, "execute", interrupted)
+    before = snapshot(previous_run)
+    assert run.main(["render=false", f"out={previous_run}"]) == 130
+    assert snapshot(previous_run) == before and "interrupted" in capsys.readouterr().err
