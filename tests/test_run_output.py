@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -110,3 +111,23 @@ def test_ctrl_c_during_a_run_leaves_the_previous_runs_files(previous_run, monkey
     before = snapshot(previous_run)
     assert run.main(["render=false", f"out={previous_run}"]) == 130
     assert snapshot(previous_run) == before and "interrupted" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only directories")
+def test_a_read_only_output_directory_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(run, "execute", lambda *a, **k: pytest.fail("the run started"))
+    out = tmp_path / "read_only"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        assert run.main(["render=false", f"out={out}"]) == 2
+    finally:
+        out.chmod(0o755)
+    assert capsys.readouterr().err.startswith(f"error: out: cannot write in {out}")
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_an_existing_directory_nobody_can_write_in_is_refused_before_the_run(capsys, monkeypatch):
+    monkeypatch.setattr(run, "execute", lambda *a, **k: pytest.fail("the run started"))
+    assert run.main(["render=false", "out=/proc/self"]) == 2  # not writable even for root
+    assert capsys.readouterr().err.startswith("error: out: cannot write in /proc/self")
