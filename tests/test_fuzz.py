@@ -21,7 +21,6 @@ from tamp_mj.executor import Executor
 from tamp_mj.planners.jaxplan.settings import SETTING_OPTIONS
 from tamp_mj.validation import check_state
 
-ROOT = Path(__file__).resolve().parent.parent
 
 KEYS = [*run.RUN_OPTIONS, *SETTING_OPTIONS, "init", "patience", "progress", "instnce", "rendr", "Seed", "x", ""]
 VALUES = ["", "0", "1", "-1", "2", "3", "7", "nan", "inf", "-inf", "1e309", "abc", "true", "false", "maybe", "0.5",
