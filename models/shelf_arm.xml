@@ -2,12 +2,18 @@
   shelf_arm: a gantry arm in front of a stack of shelves, carrying a parallel gripper.
 
   Kinematic chain: carriage_x (slide x, along the shelves) > carriage_z (slide z, height) >
-  boom (slide y, depth; its front end is the RDDL arm's tip) > hand (slide y, "reach": a
-  telescoping wrist that carries the finger pads ahead of the tip to grasp a can) >
-  pad_left, pad_right (slide x, coupled to open symmetrically).
+  boom (slide y, depth; its front end is the RDDL arm's tip) > hand (slides "reach" in y, a
+  telescoping wrist that carries the finger pads ahead of the tip; "shift" in x, which centres
+  the pads on a can beside the arm's centre line; "lower" down, from above the cans onto one) >
+  pad_left, pad_right (slide x, coupled to open symmetrically about the hand).
+
+  The hand grasps from above: it travels raised over every can, and its pads only come down
+  around the can they grasp, inside that can's RDDL footprint. So nothing of the robot but the
+  boom is ever at a can's height outside the footprints the domain gives the arm and its can.
 
   Joint values are world metres: arm_x is the boom's centre line, arm_y its tip, arm_z the top
-  of the board the arm works on (the boom and pads sit at a can's mid-height above it).
+  of the board the arm works on (the boom sits at a can's mid-height above it, the raised hand's
+  pads above a can's top, the lowered pads around a can's upper part).
   tamp_mj/scene.py loads this file, sizes the boom, pads and joint ranges from an RDDL instance,
   and adds the shelf boards and cans; the numbers below are those of the paper's instances
   (10 x 10 shelves, a 1-wide arm, 0.05 m per RDDL unit), so the file also loads on its own.
@@ -53,8 +59,10 @@
     <default class="world">
       <geom contype="1" conaffinity="0" friction="0.6 0.005 0.0001"/>
     </default>
+    <!-- Every can weighs 100 g whatever its size: RDDL has no masses, and a fixed load keeps the
+         arm's servos as accurate with a wide can as with a narrow one. -->
     <default class="can">
-      <geom type="cylinder" contype="2" conaffinity="7" condim="4" density="800" material="can"
+      <geom type="cylinder" contype="2" conaffinity="7" condim="4" mass="0.1" material="can"
         friction="0.6 0.005 0.0001"/>
     </default>
   </default>
@@ -85,21 +93,25 @@
             <geom name="boom" class="visual" size="0.0225 0.45 0.02" pos="0 -0.45 0.05"/>
             <geom name="boom_collision" class="collision" size="0.0225 0.45 0.02" pos="0 -0.45 0.05"/>
             <site name="tip" pos="0 0 0.05" size="0.004" rgba="1 1 1 1"/>
-            <body name="hand" pos="0 -0.02 0.05" gravcomp="1">
+            <body name="hand" pos="0 -0.019 0.13" gravcomp="1">
               <joint name="reach" axis="0 1 0" range="0 0.14"/>
+              <joint name="shift" axis="1 0 0" range="-0.025 0.025"/>
+              <joint name="lower" axis="0 0 -1" range="0 0.045"/>
               <inertial pos="0 0 0" mass="0.2" diaginertia="0.001 0.001 0.001"/>
               <site name="tool" pos="0 0 0" size="0.004" rgba="0 1 0 1"/>
+              <geom name="palm" class="visual" size="0.025 0.019 0.0035" pos="0 0 0.0235" material="steel"/>
+              <geom name="wrist" class="visual" size="0.003 0.07 0.003" pos="0 -0.07 0.0235" material="steel"/>
               <body name="pad_left" gravcomp="1">
                 <joint name="pad_left" axis="-1 0 0" range="0 0.04"/>
-                <inertial pos="-0.0015 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
-                <geom name="pad_left" class="visual" size="0.0015 0.02 0.025" pos="-0.0015 0 0" material="pad"/>
-                <geom name="pad_left_collision" class="pad" size="0.0015 0.02 0.025" pos="-0.0015 0 0"/>
+                <inertial pos="-0.001 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
+                <geom name="pad_left" class="visual" size="0.001 0.019 0.02" pos="-0.001 0 0" material="pad"/>
+                <geom name="pad_left_collision" class="pad" size="0.001 0.019 0.02" pos="-0.001 0 0"/>
               </body>
               <body name="pad_right" gravcomp="1">
                 <joint name="pad_right" axis="1 0 0" range="0 0.04"/>
-                <inertial pos="0.0015 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
-                <geom name="pad_right" class="visual" size="0.0015 0.02 0.025" pos="0.0015 0 0" material="pad"/>
-                <geom name="pad_right_collision" class="pad" size="0.0015 0.02 0.025" pos="0.0015 0 0"/>
+                <inertial pos="0.001 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
+                <geom name="pad_right" class="visual" size="0.001 0.019 0.02" pos="0.001 0 0" material="pad"/>
+                <geom name="pad_right_collision" class="pad" size="0.001 0.019 0.02" pos="0.001 0 0"/>
               </body>
             </body>
           </body>
@@ -126,12 +138,15 @@
     <position name="arm_z" class="shelf_arm" joint="arm_z" kp="3000" kv="200" forcerange="-150 150"/>
     <position name="arm_y" class="shelf_arm" joint="arm_y" kp="2000" kv="90" forcerange="-100 100"/>
     <position name="reach" class="shelf_arm" joint="reach" kp="1000" kv="45" forcerange="-40 40"/>
+    <position name="shift" class="shelf_arm" joint="shift" kp="1000" kv="45" forcerange="-40 40"/>
+    <!-- Stiff: a held can's weight hangs on it (0.3 mm of sag). -->
+    <position name="lower" class="shelf_arm" joint="lower" kp="3000" kv="60" forcerange="-60 60"/>
     <!-- Force-limited: the pads squeeze a can with at most 10 N (on the tendon). -->
     <position name="grip" class="shelf_arm" tendon="grip" kp="600" kv="15" forcerange="-10 10"/>
   </actuator>
 
   <keyframe>
-    <!-- Safe position (tip 5 units in front of the shelves), bottom shelf, pads closed. -->
-    <key name="home" qpos="-0.225 0.3 -0.25 0 0 0" ctrl="-0.225 0.3 -0.25 0 0"/>
+    <!-- Safe position (tip 5 units in front of the shelves), bottom shelf, hand raised, pads closed. -->
+    <key name="home" qpos="-0.225 0.3 -0.25 0 0 0 0 0" ctrl="-0.225 0.3 -0.25 0 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 
 from tamp_mj.errors import StateError
-from tamp_mj.layout import CAN_HEIGHT, GRIP_CLEARANCE, GRIP_SQUEEZE, LIFT, Layout
+from tamp_mj.layout import CAN_HEIGHT, GRIP_CLEARANCE, GRIP_SQUEEZE, LIFT, PAD_RISE, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import CanState, SymbolicState
 
@@ -46,13 +46,16 @@ physical tip settles a fraction of a millimetre either side of it."""
 
 @dataclass(frozen=True)
 class JointTargets:
-    """Set-points of the arm's actuators, in world metres: boom centre x, tip y, board height z, reach, grip opening."""
+    """Set-points of the arm's actuators, in world metres: boom centre x, tip y, board height z, the
+    hand's reach ahead of the tip, grip opening, the hand's shift off the centre line and how far it is lowered."""
 
     x: float
     y: float
     z: float
     reach: float
     grip: float
+    shift: float = 0.0
+    lower: float = 0.0
 
     def with_(self, **changes: float) -> "JointTargets":
         """A copy with some targets changed."""
@@ -60,7 +63,8 @@ class JointTargets:
 
 
 def arm_targets(layout: Layout, state: SymbolicState) -> JointTargets:
-    """The actuator targets that realise the arm's part of `state`, a held can included."""
+    """The actuator targets that realise the arm's part of `state`: a free hand raised and closed, or
+    lowered onto the held can, which rides LIFT above the board centred on the arm."""
     problem = layout.problem
     x = layout.world_x(state.arm_x + 0.5 * problem.arm_width)
     y = layout.world_y(state.arm_y)
@@ -68,9 +72,8 @@ def arm_targets(layout: Layout, state: SymbolicState) -> JointTargets:
     if state.held_can is None:
         return JointTargets(x, y, z, 0.0, 0.0)
     can = state.held_can
-    return JointTargets(
-        x, y, z + LIFT, grasp_reach(layout, state.cans[can].y - state.arm_y, can), layout.can_radii[can] - GRIP_SQUEEZE
-    )
+    reach = grasp_reach(layout, state.cans[can].y - state.arm_y, can)
+    return JointTargets(x, y, z + LIFT, reach, layout.can_radii[can] - GRIP_SQUEEZE, shift=0.0, lower=PAD_RISE)
 
 
 def grasp_reach(layout: Layout, depth: float, can: str) -> float:
@@ -80,11 +83,16 @@ def grasp_reach(layout: Layout, depth: float, can: str) -> float:
     return (depth + 0.5 * size_y) * layout.scale + 0.5 * layout.pad_length
 
 
-def open_grip(layout: Layout, state: SymbolicState, can: str) -> float:
-    """A pad opening (m) that clears `can` where it stands relative to the arm's centre line."""
+def open_grip(layout: Layout, can: str) -> float:
+    """The pad opening (m) that clears `can` by GRIP_CLEARANCE, inside its footprint (layout.PAD_ROOM)."""
+    return layout.can_radii[can] + GRIP_CLEARANCE
+
+
+def grasp_shift(layout: Layout, state: SymbolicState, can: str) -> float:
+    """The hand's shift (m) that centres the pads on `can` where it stands, beside the arm's centre line."""
     size_x = layout.problem.can_sizes[can][0]
     offset = (state.cans[can].x + 0.5 * size_x) - (state.arm_x + 0.5 * layout.problem.arm_width)
-    return layout.can_radii[can] + abs(offset) * layout.scale + GRIP_CLEARANCE
+    return offset * layout.scale
 
 
 def can_position(layout: Layout, can: str, state: SymbolicState) -> np.ndarray:

@@ -15,6 +15,7 @@ from tamp_mj.abstraction import (
     JointTargets,
     arm_targets,
     fluent_values,
+    grasp_shift,
     open_grip,
     read_fluents,
     read_state,
@@ -30,7 +31,7 @@ from tamp_mj.symbolic_state import SymbolicState
 CONTROL_PERIOD = 0.01
 """Seconds of simulated time between two updates of the actuators' set-points (5 physics steps)."""
 
-SPEEDS = {"x": 0.25, "y": 0.25, "z": 0.15, "reach": 0.1, "grip": 0.05}
+SPEEDS = {"x": 0.25, "y": 0.25, "z": 0.15, "reach": 0.1, "shift": 0.1, "lower": 0.1, "grip": 0.05}
 """Mean speed (m/s) of each set-point along a motion; slow enough that the position servos track the
 path within a few millimetres, so physics sweeps the path the domain checks, and fast enough to run."""
 
@@ -47,11 +48,11 @@ SETTLE_TIMEOUT = 2.0
 MAX_SPEED = 20.0
 """m/s: no part of the scene moves anywhere near this fast unless the simulation has blown up."""
 
-AXES = ("x", "y", "z", "reach", "grip")
-ACTUATOR_OF = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "grip": "grip"}
+AXES = ("x", "y", "z", "reach", "shift", "lower", "grip")
+ACTUATOR_OF = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "shift": "shift", "lower": "lower", "grip": "grip"}
 WARNINGS = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
 
-SERVO_JOINTS = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach"}
+SERVO_JOINTS = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "shift": "shift", "lower": "lower"}
 
 
 @dataclass(frozen=True)
@@ -212,9 +213,9 @@ class Executor:
             can = objects[0]
             success = np.asarray(transition.fluents["pick-up-success"]).reshape(-1)[self.problem.cans.index(can)]
             if not success:
-                # The sampled failure: the gripper closes on air in front of the tip.
+                # The sampled failure: the raised gripper closes on air.
                 start = self.targets
-                self._move(start.with_(grip=open_grip(layout, before, can)))
+                self._move(start.with_(grip=open_grip(layout, can)))
                 self._move(start)
                 return "failed: closed on air"
             self._pick_up(before, after, can)
@@ -234,24 +235,31 @@ class Executor:
         self._move(final)
 
     def _pick_up(self, before: SymbolicState, after: SymbolicState, can: str) -> None:
+        """From above: the raised hand opens over the can, comes down around it inside its footprint,
+        closes, lifts it and centres it on the arm, where the domain's pick-up puts it."""
         layout, start = self.scene.layout, self.targets
         final = arm_targets(layout, after)
-        opened = start.with_(grip=open_grip(layout, before, can))
-        self._move(opened)
-        self._move(opened.with_(reach=final.reach))
-        self._move(opened.with_(reach=final.reach, grip=final.grip))
+        over = start.with_(shift=grasp_shift(layout, before, can), grip=open_grip(layout, can))
+        self._move(over)
+        self._move(over.with_(reach=final.reach))
+        around = over.with_(reach=final.reach, lower=final.lower)
+        self._move(around)
+        closed = around.with_(grip=final.grip)
+        self._move(closed)
         self._engage(can)
+        self._move(closed.with_(z=final.z))
         self._move(final)
 
     def _put_down(self, after: SymbolicState, can: str) -> None:
+        """Lowers the can onto the board, lets go, opens inside its footprint, and raises the hand off it."""
         layout, start = self.scene.layout, self.targets
         final = arm_targets(layout, after)
         lowered = start.with_(z=final.z)
         self._move(lowered)
         self.data.eq_active[self.scene.welds[can]] = 0
-        opened = lowered.with_(grip=open_grip(layout, after, can))
+        opened = lowered.with_(grip=open_grip(layout, can))
         self._move(opened)
-        self._move(opened.with_(reach=final.reach))
+        self._move(opened.with_(lower=final.lower))
         self._move(final)
 
     def _engage(self, can: str) -> None:

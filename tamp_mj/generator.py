@@ -3,35 +3,127 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from tamp_mj.errors import InstanceError, TampError
+from tamp_mj.errors import InstanceError, TampError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.problem import load_problem
 
-# Cans are placed at least this far apart (RDDL units), so that a gripper's
-# finger pads fit beside each one.
+# Cans are placed at least this far apart (RDDL units) unless a spec asks
+# for less: room for the reference planner's placements beside each one.
 CAN_CLEARANCE = 0.5
 
 # Placements are retried this many times per can before the request is
 # declared too crowded for the shelf.
 MAX_TRIES = 1000
 
+# Footprints at touching coordinates are computed with rounding errors of a
+# few ulps; an overlap smaller than this is touching, as in validation.py.
+TOUCH_SLACK = 1e-9
+
 
 @dataclass(frozen=True)
 class GeneratorSpec:
-    """What to generate: counts and sizes, all in RDDL units."""
+    """What to generate: counts, sizes and placement style, all in RDDL units.
+
+    `shelf_size` is one side (a square shelf) or (x, y). Each side of a can is drawn from `can_size`,
+    its depth from `can_depth` if given. `clearance` is the least gap between two cans of a shelf
+    (0 lets them touch); `edges` is the chance that a can's x, and independently its y, lies on
+    the shelf's edge (both: a corner); `touching` the chance that a can is placed edge to edge
+    against a can already on its shelf (it needs `clearance` 0)."""
 
     n_shelves: int = 2
     n_cans: int = 3
-    shelf_size: float = 10.0
+    shelf_size: float | tuple[float, float] = 10.0
     can_size: tuple[float, float] = (1.0, 1.5)
     arm_width: float = 1.0
     horizon: int = 200
+    can_depth: tuple[float, float] | None = None
+    clearance: float = CAN_CLEARANCE
+    edges: float = 0.0
+    touching: float = 0.0
+
+    @property
+    def shelf_extent(self) -> tuple[float, float]:
+        """The shelf's (x, y) extent."""
+        if isinstance(self.shelf_size, (tuple, list)):
+            return float(self.shelf_size[0]), float(self.shelf_size[1])
+        return float(self.shelf_size), float(self.shelf_size)
+
+
+def check_spec(seed: int, spec: GeneratorSpec) -> None:
+    """Raises InstanceError naming the field and the reason if no instance can be generated from `spec`."""
+
+    def refuse(field: str, reason: str) -> None:
+        raise InstanceError("<generated>", field, reason)
+
+    if not isinstance(seed, (int, np.integer)) or seed < 0:
+        refuse("seed", f"must be a non-negative integer, got {seed}")
+    if spec.n_shelves < 2 or spec.n_cans < 2:
+        refuse("n_shelves", "needs at least two shelves and two cans, or the instance starts at its goal")
+    sizes = {"shelf_size": spec.shelf_extent, "can_size": spec.can_size, "arm_width": (spec.arm_width,)}
+    if spec.can_depth is not None:
+        sizes["can_depth"] = spec.can_depth
+    for field, values in sizes.items():
+        for value in values:
+            if not (math.isfinite(value) and value > 0):
+                refuse(field, f"must be positive and finite, got {value}")
+    for field in ("can_size", "can_depth"):
+        bounds = getattr(spec, field)
+        if bounds is not None and bounds[0] > bounds[1]:
+            refuse(field, f"MIN ({bounds[0]}) exceeds MAX ({bounds[1]})")
+    width, depth = spec.shelf_extent
+    if spec.arm_width > width:
+        refuse("arm_width", f"{spec.arm_width} is wider than the shelf ({width})")
+    deepest = spec.can_size[1] if spec.can_depth is None else spec.can_depth[1]
+    if spec.can_size[1] > width or deepest > depth:
+        refuse("can_size", f"cans up to {spec.can_size[1]} x {deepest} do not fit on a {width} x {depth} shelf")
+    if not (math.isfinite(spec.clearance) and spec.clearance >= 0):
+        refuse("clearance", f"must be zero or more, got {spec.clearance}")
+    for field in ("edges", "touching"):
+        if not 0.0 <= getattr(spec, field) <= 1.0:
+            refuse(field, f"is a probability in [0, 1], got {getattr(spec, field)}")
+    if spec.touching and spec.clearance:
+        refuse("touching", f"cans cannot touch while they keep a clearance of {spec.clearance}")
+    if spec.horizon < 1:
+        refuse("horizon", f"must be at least 1, got {spec.horizon}")
+
+
+def _reachable_x(spec: GeneratorSpec, size_x: float) -> tuple[float, float]:
+    """The range of a can's x from which the arm, inside the shelf, has its centre line over the can."""
+    width, half_arm = spec.shelf_extent[0], 0.5 * spec.arm_width
+    return max(0.0, half_arm - size_x), min(width - size_x, width - half_arm)
+
+
+def _place(spec: GeneratorSpec, rng: np.random.Generator, size: tuple[float, float], neighbours: list[Rect]) -> tuple[float, float]:
+    """A candidate corner for a can of `size`: uniform, then maybe against a neighbour, then maybe on the edges."""
+    size_x, size_y = size
+    low_x, high_x = _reachable_x(spec, size_x)
+    high_y = spec.shelf_extent[1] - size_y
+    x = round(float(rng.uniform(low_x, high_x)), 2)
+    y = round(float(rng.uniform(0.0, high_y)), 2)
+    # Extra draws only when asked for, so the default stream (and output) stays as it was.
+    if spec.touching and neighbours and rng.random() < spec.touching:
+        other = neighbours[int(rng.integers(len(neighbours)))]
+        side = int(rng.integers(4))
+        if side < 2:
+            x = other.x1 if side == 0 else other.x0 - size_x
+            y = round(float(rng.uniform(other.y0 - size_y, other.y1)), 2)
+        else:
+            y = other.y1 if side == 2 else other.y0 - size_y
+            x = round(float(rng.uniform(other.x0 - size_x, other.x1)), 2)
+        x, y = round(x, 2), round(y, 2)
+    if spec.edges:
+        if rng.random() < spec.edges:
+            x = low_x if rng.random() < 0.5 else round(high_x, 2)
+        if rng.random() < spec.edges:
+            y = 0.0 if rng.random() < 0.5 else round(high_y, 2)
+    return x, y
 
 
 def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple[int, Rect]]:
@@ -39,16 +131,26 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
     shelves = rng.integers(0, spec.n_shelves, size=spec.n_cans)
     if len(set(shelves.tolist())) == 1:
         shelves[rng.integers(spec.n_cans)] = (shelves[0] + rng.integers(1, spec.n_shelves)) % spec.n_shelves
+    width, depth = spec.shelf_extent
     placed: list[tuple[int, Rect]] = []
     for shelf in shelves.tolist():
-        # Cans at least as wide as the arm can always be reached centred.
-        size_x, size_y = rng.uniform(*spec.can_size, size=2).round(2)
+        if spec.can_depth is None:
+            size_x, size_y = rng.uniform(*spec.can_size, size=2).round(2)
+        else:
+            low, high = zip(spec.can_size, spec.can_depth)
+            size_x, size_y = rng.uniform(low, high).round(2)
+        size_x, size_y = float(size_x), float(size_y)
+        neighbours = [r for s, r in placed if s == shelf]
+        # Touching cans may overlap by rounding errors; a clearance is kept exactly as it always was.
+        gap = spec.clearance if spec.clearance > 0 else -TOUCH_SLACK
+        low_x, high_x = _reachable_x(spec, size_x)
         for _ in range(MAX_TRIES):
-            x = round(float(rng.uniform(0.0, spec.shelf_size - size_x)), 2)
-            y = round(float(rng.uniform(0.0, spec.shelf_size - size_y)), 2)
-            rect = footprint(x, y, float(size_x), float(size_y))
-            grown = Rect(x - CAN_CLEARANCE, y - CAN_CLEARANCE, rect.x1 + CAN_CLEARANCE, rect.y1 + CAN_CLEARANCE)
-            if not any(s == shelf and grown.overlaps(r) for s, r in placed):
+            x, y = _place(spec, rng, (size_x, size_y), neighbours)
+            rect = footprint(x, y, size_x, size_y)
+            grown = Rect(x - gap, y - gap, rect.x1 + gap, rect.y1 + gap)
+            # Rounding to two decimals may leave the range by less than a hundredth's ulps.
+            reachable = low_x - 1e-6 <= x <= high_x + 1e-6
+            if reachable and rect.inside(Rect(0.0, 0.0, width, depth)) and not any(grown.overlaps(r) for r in neighbours):
                 placed.append((shelf, rect))
                 break
         else:
@@ -58,17 +160,12 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
 
 def instance_text(seed: int, spec: GeneratorSpec) -> str:
     """The RDDL text of the random instance for `seed`."""
-    if spec.n_shelves < 2 or spec.n_cans < 2:
-        raise InstanceError(
-            "<generated>", "n_shelves", "needs at least two shelves and two cans, or the instance starts at its goal"
-        )
-    if spec.can_size[0] < spec.arm_width:
-        raise InstanceError("<generated>", "can_size", "cans narrower than the arm cannot always be picked up")
+    check_spec(seed, spec)
     rng = np.random.default_rng(seed)
     placed = _can_footprints(spec, rng)
     shelves = [f"s{i + 1}" for i in range(spec.n_shelves)]
     cans = [f"c{i}" for i in range(spec.n_cans)]
-    size = spec.shelf_size
+    width, depth = spec.shelf_extent
     sizes = "\n".join(
         f"        SIZE_X_c({c}) = {r.x1 - r.x0:.2f}; SIZE_Y_c({c}) = {r.y1 - r.y0:.2f};" for c, (_, r) in zip(cans, placed)
     )
@@ -86,7 +183,7 @@ non-fluents {name}_nf {{
         can : {{{", ".join(cans)}}};
     }};
     non-fluents {{
-        MIN_X = 0.0; MAX_X = {size}; MIN_Y = 0.0; MAX_Y = {size};
+        MIN_X = 0.0; MAX_X = {width}; MIN_Y = 0.0; MAX_Y = {depth};
         SIZE_X_a = {spec.arm_width}; EPSILON = 1.0; SAFE_POSITION_Y = -5.0;
 {sizes}
     }};
@@ -109,28 +206,66 @@ instance {name} {{
 
 
 def generate_instance(seed: int, path: str | Path, spec: GeneratorSpec = GeneratorSpec()) -> Path:
-    """Writes the random instance for `seed` to `path`, checks that it loads, and returns the path."""
+    """Writes the random instance for `seed` to `path`, checks that it loads, and returns the path.
+
+    InstanceError (field `out`) if the file cannot be written; nothing is written if the spec is refused."""
     path = Path(path)
-    path.write_text(instance_text(seed, spec))
+    text = instance_text(seed, spec)
+    if path.is_dir():
+        raise InstanceError(path, "out", f"{path} is a directory; give the path of the .rddl file to write")
+    try:
+        path.write_text(text)
+    except OSError as error:
+        raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
     load_problem(path)
     return path
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse that raises UsageError (one line, naming the option) instead of printing usage and exiting."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        field, _, reason = message.partition(": ")
+        if field.startswith("argument "):
+            field = field[len("argument "):].split("/")[-1].lstrip("-").replace("-", "_")
+            raise UsageError(field, reason)
+        raise UsageError("arguments", message)
+
+
 def main(argv: list[str] | None = None) -> int:
     """`python -m tamp_mj.generator --seed 3 --shelves 3 --cans 4 --can-size 1 1.5 --out instance.rddl`."""
-    parser = argparse.ArgumentParser(prog="python -m tamp_mj.generator", description=__doc__)
+    parser = _Parser(prog="python -m tamp_mj.generator", description=__doc__)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--shelves", type=int, default=2)
     parser.add_argument("--cans", type=int, default=3)
-    parser.add_argument("--shelf-size", type=float, default=10.0)
-    parser.add_argument("--can-size", type=float, nargs=2, default=(1.0, 1.5), metavar=("MIN", "MAX"))
+    parser.add_argument("--shelf-size", type=float, nargs="+", default=[10.0], metavar="SIDE",
+                        help="one side (square) or X Y")
+    parser.add_argument("--can-size", type=float, nargs=2, default=(1.0, 1.5), metavar=("MIN", "MAX"),
+                        help="the range of each side of a can (of its width only with --can-depth)")
+    parser.add_argument("--can-depth", type=float, nargs=2, default=None, metavar=("MIN", "MAX"),
+                        help="the range of a can's depth (SIZE_Y_c)")
+    parser.add_argument("--arm-width", type=float, default=1.0, help="SIZE_X_a")
+    parser.add_argument("--clearance", type=float, default=CAN_CLEARANCE,
+                        help=f"least gap between two cans of a shelf (default {CAN_CLEARANCE}; 0 lets them touch)")
+    parser.add_argument("--edges", type=float, default=0.0, metavar="P",
+                        help="chance that a can's x, and its y, lies on the shelf's edge")
+    parser.add_argument("--touching", type=float, default=0.0, metavar="P",
+                        help="chance that a can stands edge to edge against another (needs --clearance 0)")
     parser.add_argument("--out", type=Path, required=True, help="the .rddl file to write")
-    args = parser.parse_args(argv)
-    spec = GeneratorSpec(
-        n_shelves=args.shelves, n_cans=args.cans, shelf_size=args.shelf_size, can_size=tuple(args.can_size)
-    )
     try:
+        args = parser.parse_args(argv)
+        if len(args.shelf_size) > 2:
+            raise UsageError("shelf_size", f"takes one side or X Y, got {len(args.shelf_size)} numbers")
+        shelf_size = args.shelf_size[0] if len(args.shelf_size) == 1 else tuple(args.shelf_size)
+        spec = GeneratorSpec(
+            n_shelves=args.shelves, n_cans=args.cans, shelf_size=shelf_size, can_size=tuple(args.can_size),
+            arm_width=args.arm_width, can_depth=tuple(args.can_depth) if args.can_depth else None,
+            clearance=args.clearance, edges=args.edges, touching=args.touching,
+        )
         print(generate_instance(args.seed, args.out, spec))
+    except InstanceError as error:
+        print(f"error: {error.field}: {error.reason}", file=sys.stderr)
+        return 2
     except TampError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -9,14 +9,10 @@ from tamp_mj.problem import Problem
 
 METRES_PER_UNIT = 0.05
 """The one scale of the physical mirror: an RDDL unit is 5 cm, so the paper's 10 x 10 shelf is
-50 cm square and its 1 x 1 can a 4 cm wide, 10 cm tall can in a 5 cm footprint."""
+50 cm square and its 1 x 1 can a 3.8 cm wide, 10 cm tall can in a 5 cm footprint."""
 
 CAN_HEIGHT = 0.10
 """Cans are 10 cm tall; RDDL has no heights, this only sets the shelf pitch and the arm's height."""
-
-CAN_FILL = 0.8
-"""A can's diameter as a fraction of its footprint's shorter side: the cylinder lies strictly inside
-the RDDL footprint, so footprints that touch (allowed by the domain) never make cans touch."""
 
 BOOM_FILL = 0.9
 """The boom's width as a fraction of SIZE_X_a: a boom that passes a can edge to edge, as the
@@ -25,17 +21,43 @@ domain allows, keeps a few millimetres of air instead of rubbing on it."""
 BOOM_HEIGHT = 0.04
 """The boom's thickness; it sits at a can's mid-height so it hits exactly the cans the domain says it sweeps."""
 
-PAD_THICKNESS = 0.003
+GRIP_CLEARANCE = 0.003
+"""How far beyond a can's surface the open pads stand, so coming down around it never touches it:
+more than ten times the largest distance (0.2 mm) between a can and its predicted place."""
+
+GRIP_SQUEEZE = 0.004
+"""How far inside a can's surface the closed pads aim: the position error that makes the grip force."""
+
+PAD_THICKNESS = 0.002
 """A finger pad's thickness in x."""
 
-PAD_HEIGHT = 0.05
-"""A finger pad's height, centred at a can's mid-height."""
+KEEP_OUT_MARGIN = 0.001
+"""Air between an open pad's outer face and the edge of the can's RDDL footprint."""
+
+PAD_ROOM = GRIP_CLEARANCE + PAD_THICKNESS + KEEP_OUT_MARGIN
+"""How far inside its RDDL footprint a can's cylinder stands, on every side: room for an open pad.
+A footprint is a keep-out box that holds the can and the pads that grasp it, so cans whose
+footprints touch (the domain allows it) never touch, nor do the pads around one touch the other,
+a shelf's frame or anything else outside the footprint."""
+
+MIN_CAN_RADIUS = 0.005
+"""The thinnest can the mirror builds (m): the closed pads aim GRIP_SQUEEZE inside its surface."""
+
+PAD_BOTTOM = 0.065
+"""Height of the lowered pads' bottom above the board: they grasp a can's upper part."""
+
+PAD_TOP = 0.105
+"""Height of the lowered pads' top: above the can's top, where the palm joins them."""
+
+PAD_RISE = 0.045
+"""How far the hand lifts the pads off a can: raised, their bottom is 1 cm above every can's top
+and their top 1 cm under the board above, so the hand travels over cans without touching any."""
 
 BOARD_THICKNESS = 0.02
 """A shelf board's thickness."""
 
 HEADROOM = 0.06
-"""Air between a can's top and the board above: room for the boom, the pads and a lifted can."""
+"""Air between a can's top and the board above: room for the raised hand and a lifted can."""
 
 BOTTOM_BOARD_TOP = 0.30
 """Height of the bottom board's top above the floor."""
@@ -43,12 +65,6 @@ BOTTOM_BOARD_TOP = 0.30
 LIFT = 0.005
 """A held can is carried this far above its board, so it never drags on it; well above
 abstraction.SUPPORT_TOLERANCE so a carried can never reads as standing on the shelf."""
-
-GRIP_CLEARANCE = 0.004
-"""How far beyond a can's surface the open pads stand, so opening and reaching never touch it."""
-
-GRIP_SQUEEZE = 0.004
-"""How far inside a can's surface the closed pads aim: the position error that makes the grip force."""
 
 
 @dataclass(frozen=True)
@@ -102,12 +118,17 @@ class Layout:
         return max(self.board_tops.values()) + CAN_HEIGHT + HEADROOM
 
 
+def can_radius(size: tuple[float, float]) -> float:
+    """The radius (m) of the cylinder standing in a footprint of `size` RDDL units, PAD_ROOM inside it."""
+    return 0.5 * min(size) * METRES_PER_UNIT - PAD_ROOM
+
+
 def make_layout(problem: Problem) -> Layout:
     """The layout of a problem: boards stacked bottom-up in instance order, cans inscribed in their footprints."""
     pitch = BOARD_THICKNESS + CAN_HEIGHT + HEADROOM
     board_tops = {shelf: BOTTOM_BOARD_TOP + i * pitch for i, shelf in enumerate(problem.shelves)}
-    radii = {can: 0.5 * CAN_FILL * min(size) * METRES_PER_UNIT for can, size in problem.can_sizes.items()}
+    radii = {can: can_radius(size) for can, size in problem.can_sizes.items()}
     # Pads as long as the thinnest can is wide: centred on any can's middle they
-    # stay inside its footprint, so they never reach a neighbour behind it.
+    # stay inside its footprint, so they never reach a neighbour behind or in front of it.
     pad_length = 2.0 * min(radii.values())
     return Layout(problem, board_tops, radii, pad_length)

@@ -15,23 +15,31 @@ from tamp_mj.layout import (
     BOOM_FILL,
     BOOM_HEIGHT,
     CAN_HEIGHT,
-    PAD_HEIGHT,
+    GRIP_CLEARANCE,
+    PAD_BOTTOM,
+    PAD_RISE,
     PAD_THICKNESS,
+    PAD_TOP,
     Layout,
     make_layout,
 )
+from tamp_mj.limits import check_physical_limits
 from tamp_mj.problem import Problem
 
 BASE_MODEL = Path(__file__).resolve().parent.parent / "models" / "shelf_arm.xml"
 
-ARM_JOINTS = ("arm_x", "arm_y", "arm_z", "reach", "pad_left", "pad_right")
-ACTUATORS = ("arm_x", "arm_y", "arm_z", "reach", "grip")
+ARM_JOINTS = ("arm_x", "arm_y", "arm_z", "reach", "shift", "lower", "pad_left", "pad_right")
+ACTUATORS = ("arm_x", "arm_y", "arm_z", "reach", "shift", "lower", "grip")
 
 COLUMN_SETBACK = 0.2
 """The gantry's column stands this far (m) behind the safe position, clear of a held can."""
 
 POST_SIZE = 0.02
-"""Side of the frame's square corner posts (m); they stand just outside the boards' x range."""
+"""Side of the frame's square corner posts (m); they stand outside the boards' x range, so outside
+every footprint the domain can give a can or the arm."""
+
+PALM_THICKNESS = 0.007
+"""The palm's height (m): a visual bar on the pads' tops, above a grasped can."""
 
 JOINT_MARGIN = 0.005
 """Slack (m) added to each joint range, so that no target at the edge of the shelves hits a limit."""
@@ -64,7 +72,10 @@ class Scene:
 
 
 def build_spec(problem: Problem) -> tuple[mujoco.MjSpec, Layout]:
-    """The base model's spec, edited for `problem`: arm sized and ranged, boards and cans added."""
+    """The base model's spec, edited for `problem`: arm sized and ranged, boards and cans added.
+
+    InstanceError if the instance is beyond what the physical mirror can build (tamp_mj.limits)."""
+    check_physical_limits(problem)
     layout = make_layout(problem)
     spec = mujoco.MjSpec.from_file(str(BASE_MODEL))
     _fit_arm(spec, layout)
@@ -99,7 +110,7 @@ def build_scene(problem: Problem) -> Scene:
 
 
 def _fit_arm(spec: mujoco.MjSpec, layout: Layout) -> None:
-    """Sizes the boom and pads from SIZE_X_a and the cans, and ranges the joints over the instance."""
+    """Sizes the boom from SIZE_X_a, ranges the joints over the instance and fits the hand to its cans."""
     problem, s = layout.problem, layout.scale
     bounds = problem.bounds
     safe_y = layout.world_y(problem.safe_y)
@@ -111,11 +122,6 @@ def _fit_arm(spec: mujoco.MjSpec, layout: Layout) -> None:
         spec.geom(geom).size = [half_width, 0.5 * boom_length, 0.5 * BOOM_HEIGHT]
         spec.geom(geom).pos = [0, -0.5 * boom_length, 0.5 * CAN_HEIGHT]
     spec.site("tip").pos = [0, 0, 0.5 * CAN_HEIGHT]
-    spec.body("hand").pos = [0, -0.5 * layout.pad_length, 0.5 * CAN_HEIGHT]
-    for side, sign in (("pad_left", -1.0), ("pad_right", 1.0)):
-        for geom in (side, f"{side}_collision"):
-            spec.geom(geom).size = [0.5 * PAD_THICKNESS, 0.5 * layout.pad_length, 0.5 * PAD_HEIGHT]
-            spec.geom(geom).pos = [sign * 0.5 * PAD_THICKNESS, 0, 0]
     widest = max(size[0] for size in problem.can_sizes.values())
     deepest = max(size[1] for size in problem.can_sizes.values())
     ranges = {
@@ -123,16 +129,39 @@ def _fit_arm(spec: mujoco.MjSpec, layout: Layout) -> None:
         "arm_y": (safe_y, layout.shelf_depth),
         "arm_z": (0.0, max(layout.board_tops.values()) + CAN_HEIGHT),
         "reach": (0.0, (problem.epsilon + deepest) * s + layout.pad_length),
-        "pad_left": (0.0, widest * s),
-        "pad_right": (0.0, widest * s),
+        "shift": (-0.5 * widest * s, 0.5 * widest * s),
+        "lower": (0.0, PAD_RISE),
+        "pad_left": (0.0, 0.5 * widest * s),
+        "pad_right": (0.0, 0.5 * widest * s),
     }
     for joint, (low, high) in ranges.items():
         spec.joint(joint).range = [low - JOINT_MARGIN, high + JOINT_MARGIN]
+    _fit_hand(spec, layout)
     for geom, pos in (("column", 0.5 * layout.top), ("block", 0.5 * CAN_HEIGHT)):
         spec.geom(geom).pos = [0, column_y, pos]
     spec.geom("column").size = [0.025, 0.025, 0.5 * layout.top]
     spec.geom("rail").pos = [0, column_y, 0.01]
     spec.geom("rail").size = [0.5 * layout.shelf_width + 0.1, 0.03, 0.01]
+
+
+def _fit_hand(spec: mujoco.MjSpec, layout: Layout) -> None:
+    """Sizes the pads to the thinnest can and hangs the hand raised, its pads above every can's top.
+
+    At zero reach the pads end at the tip; `lower` brings them down by PAD_RISE onto a can."""
+    length = layout.pad_length
+    centre = 0.5 * (PAD_BOTTOM + PAD_TOP)
+    spec.body("hand").pos = [0, -0.5 * length, centre + PAD_RISE]
+    for side, sign in (("pad_left", -1.0), ("pad_right", 1.0)):
+        for geom in (side, f"{side}_collision"):
+            spec.geom(geom).size = [0.5 * PAD_THICKNESS, 0.5 * length, 0.5 * (PAD_TOP - PAD_BOTTOM)]
+            spec.geom(geom).pos = [sign * 0.5 * PAD_THICKNESS, 0, 0]
+    span = max(layout.can_radii.values()) + GRIP_CLEARANCE + PAD_THICKNESS
+    palm_z = 0.5 * (PAD_TOP - PAD_BOTTOM) + 0.5 * PALM_THICKNESS
+    spec.geom("palm").size = [span, 0.5 * length, 0.5 * PALM_THICKNESS]
+    spec.geom("palm").pos = [0, 0, palm_z]
+    reach = spec.joint("reach").range[1]
+    spec.geom("wrist").size = [0.003, 0.5 * reach, 0.003]
+    spec.geom("wrist").pos = [0, -0.5 * reach, palm_z]
 
 
 def _add_shelves(spec: mujoco.MjSpec, layout: Layout) -> None:
@@ -201,5 +230,5 @@ def _set_home(spec: mujoco.MjSpec, model: mujoco.MjModel, layout: Layout) -> Non
         data.joint(f"can_{can}").qpos = np.concatenate([can_position(layout, can, layout.problem.initial), [1, 0, 0, 0]])
     key = spec.key("home")
     key.qpos = data.qpos.tolist()
-    values = {"arm_x": targets.x, "arm_y": targets.y, "arm_z": targets.z, "reach": targets.reach, "grip": targets.grip}
-    key.ctrl = [values[model.actuator(i).name] for i in range(model.nu)]
+    axis_of = {"arm_x": "x", "arm_y": "y", "arm_z": "z"}
+    key.ctrl = [getattr(targets, axis_of.get(name, name)) for name in (model.actuator(i).name for i in range(model.nu))]
