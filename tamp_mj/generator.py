@@ -56,6 +56,29 @@ class GeneratorSpec:
         return float(self.shelf_size), float(self.shelf_size)
 
 
+SPACE: dict[str, GeneratorSpec] = {
+    "corners and edges": GeneratorSpec(n_shelves=3, n_cans=4, edges=0.8),
+    "touching": GeneratorSpec(n_shelves=2, n_cans=5, clearance=0.0, touching=0.8),
+    "touching on edges": GeneratorSpec(n_shelves=3, n_cans=5, clearance=0.0, touching=0.6, edges=0.6),
+    "3 x 3, arm 0.5": GeneratorSpec(
+        n_shelves=2, n_cans=3, shelf_size=3.0, can_size=(0.5, 1.0), arm_width=0.5, clearance=0.0, touching=0.5, edges=0.5
+    ),
+    "20 x 5": GeneratorSpec(n_shelves=2, n_cans=4, shelf_size=(20.0, 5.0), edges=0.5),
+    "5 x 20": GeneratorSpec(n_shelves=2, n_cans=4, shelf_size=(5.0, 20.0), edges=0.5),
+    "arm 0.5": GeneratorSpec(n_shelves=2, n_cans=4, arm_width=0.5, can_size=(0.5, 1.5), clearance=0.0, touching=0.5, edges=0.5),
+    "arm 2": GeneratorSpec(n_shelves=2, n_cans=4, arm_width=2.0, can_size=(0.6, 2.5), edges=0.5),
+    "deep cans": GeneratorSpec(
+        n_shelves=2, n_cans=4, can_size=(0.6, 1.2), can_depth=(1.5, 2.5), clearance=0.0, touching=0.5, edges=0.5
+    ),
+    "wide cans": GeneratorSpec(n_shelves=2, n_cans=4, can_size=(1.5, 2.5), can_depth=(0.5, 1.0), edges=0.5),
+    "6 shelves": GeneratorSpec(n_shelves=6, n_cans=6, edges=0.3),
+    "default sizes": GeneratorSpec(n_shelves=4, n_cans=5),
+}
+"""Named regions of the legal instance space that together cover it: cans on edges, in corners and
+touching, shelves of other sizes and shapes, other arm widths, cans of unequal sides, two to six shelves.
+The property tests (tests/test_physics_space.py) and benchmarks/physics_space.py draw from them."""
+
+
 def check_spec(seed: int, spec: GeneratorSpec) -> None:
     """Raises InstanceError naming the field and the reason if no instance can be generated from `spec`."""
 

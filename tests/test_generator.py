@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import hashlib
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from tamp_mj import InstanceError, load_problem
@@ -49,3 +54,121 @@ def test_the_generator_command_writes_a_loadable_instance(tmp_path, capsys):
 def test_the_generator_command_reports_an_impossible_request(tmp_path, capsys):
     assert main(["--shelves", "2", "--cans", "80", "--shelf-size", "4", "--out", str(tmp_path / "x.rddl")]) == 2
     assert "cannot place 80 cans" in capsys.readouterr().err
+
+
+# SHA-256 of instance_text for seeds 0..19, recorded before the placement options existed.
+UNCHANGED_OUTPUT = {
+    GeneratorSpec(): "fd510e8ec317d12f772eb89a9a783d6e97b4b645c914d5c566786bbadb2a8e4c",
+    GeneratorSpec(n_shelves=3, n_cans=5): "eba1ff5c504134604113d71f170467eb78074c416395295fc2b76a94be2c2e51",
+    GeneratorSpec(n_shelves=4, n_cans=8, shelf_size=12.0, can_size=(1.0, 2.0)): "dda0158f8adefd13b6c4f59818e612224c0902081c3e4bd39ae4d509e0149f74",
+}
+
+
+@pytest.mark.parametrize("spec", list(UNCHANGED_OUTPUT), ids=["default", "3x5", "4x8 on 12"])
+def test_without_the_new_options_the_output_is_byte_for_byte_what_it_was(spec):
+    text = "".join(instance_text(seed, spec) for seed in range(20))
+    assert hashlib.sha256(text.encode()).hexdigest() == UNCHANGED_OUTPUT[spec]
+
+
+def drawn(tmp_path, spec, seeds=range(8)):
+    for seed in seeds:
+        yield load_problem(generate_instance(seed, tmp_path / f"g{seed}.rddl", spec))
+
+
+def test_edges_put_every_can_on_its_shelfs_edges_and_so_into_its_corners(tmp_path):
+    for problem in drawn(tmp_path, GeneratorSpec(n_shelves=2, n_cans=4, edges=1.0)):
+        for can, place in problem.initial.cans.items():
+            size_x, size_y = problem.can_sizes[can]
+            assert place.x == pytest.approx(0.0) or place.x + size_x == pytest.approx(10.0)
+            assert place.y == pytest.approx(0.0) or place.y + size_y == pytest.approx(10.0)
+
+
+def touches(a: Rect, b: Rect) -> bool:
+    """Edge to edge: the footprints share a boundary segment or corner and do not overlap."""
+    close = lambda u, v: abs(u - v) < 1e-6  # noqa: E731
+    side = (close(a.x1, b.x0) or close(b.x1, a.x0)) and a.y0 <= b.y1 + 1e-6 and b.y0 <= a.y1 + 1e-6
+    front = (close(a.y1, b.y0) or close(b.y1, a.y0)) and a.x0 <= b.x1 + 1e-6 and b.x0 <= a.x1 + 1e-6
+    return side or front
+
+
+def test_touching_places_every_later_can_of_a_shelf_edge_to_edge_against_an_earlier_one(tmp_path):
+    touching = 0
+    for problem in drawn(tmp_path, GeneratorSpec(n_shelves=2, n_cans=6, clearance=0.0, touching=1.0)):
+        state = problem.initial
+        for i, can in enumerate(problem.cans):
+            earlier = [c for c in problem.cans[:i] if state.cans[c].shelf == state.cans[can].shelf]
+            if earlier:
+                assert any(touches(problem.can_rect(can, state), problem.can_rect(c, state)) for c in earlier), can
+                touching += 1
+    assert touching >= 20
+
+
+def test_shelf_sides_arm_width_and_can_depth_are_options(tmp_path):
+    spec = GeneratorSpec(shelf_size=(20.0, 5.0), arm_width=0.5, can_size=(0.6, 0.9), can_depth=(1.5, 2.0))
+    for problem in drawn(tmp_path, spec, seeds=range(3)):
+        assert (problem.bounds.x1, problem.bounds.y1, problem.arm_width) == (20.0, 5.0, 0.5)
+        for size_x, size_y in problem.can_sizes.values():
+            assert 0.6 <= size_x <= 0.9 and 1.5 <= size_y <= 2.0
+
+
+def test_cans_narrower_than_the_arm_stand_where_the_arm_can_centre_on_them(tmp_path):
+    for problem in drawn(tmp_path, GeneratorSpec(n_cans=6, arm_width=2.0, can_size=(0.5, 0.8), edges=0.7)):
+        for can, place in problem.initial.cans.items():
+            assert place.x + problem.can_sizes[can][0] >= 1.0 - 1e-9 and place.x <= 9.0 + 1e-9
+
+
+@pytest.mark.parametrize("spec, field", [
+    (GeneratorSpec(shelf_size=0.0), "shelf_size"),
+    (GeneratorSpec(shelf_size=(10.0, float("nan"))), "shelf_size"),
+    (GeneratorSpec(can_size=(1.5, 1.0)), "can_size"),
+    (GeneratorSpec(can_depth=(2.0, float("inf"))), "can_depth"),
+    (GeneratorSpec(arm_width=12.0), "arm_width"),
+    (GeneratorSpec(can_size=(1.0, 11.0)), "can_size"),
+    (GeneratorSpec(clearance=-1.0), "clearance"),
+    (GeneratorSpec(edges=1.5), "edges"),
+    (GeneratorSpec(touching=0.5), "touching"),
+])
+def test_an_impossible_spec_is_an_instance_error_naming_the_field(spec, field, tmp_path):
+    with pytest.raises(InstanceError) as refused:
+        generate_instance(0, tmp_path / "g.rddl", spec)
+    assert refused.value.field == field
+    assert not (tmp_path / "g.rddl").exists()
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--seed", "-1"], "seed"),
+    (["--seed", "abc"], "seed"),
+    (["--can-size", "1.5", "1.0"], "can_size"),
+    (["--shelf-size", "0"], "shelf_size"),
+    (["--shelf-size", "-10"], "shelf_size"),
+    (["--shelf-size", "nan"], "shelf_size"),
+    (["--shelf-size", "inf"], "shelf_size"),
+    (["--shelf-size", "10", "5", "3"], "shelf_size"),
+    (["--edges", "2"], "edges"),
+])
+def test_the_generator_command_answers_a_bad_option_in_one_line_naming_it(args, field, tmp_path, capsys):
+    out = tmp_path / "g.rddl"
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {field}: ") and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()
+
+
+def test_the_generator_command_answers_an_out_path_it_cannot_write_in_one_line(tmp_path, capsys, monkeypatch):
+    cases = [tmp_path / "missing" / "g.rddl", tmp_path]
+    for out in cases:
+        assert main(["--out", str(out)]) == 2
+    refuse = lambda self, text: (_ for _ in ()).throw(PermissionError(13, "Permission denied"))  # noqa: E731
+    monkeypatch.setattr(Path, "write_text", refuse)
+    assert main(["--out", str(tmp_path / "locked.rddl")]) == 2
+    errors = capsys.readouterr().err.strip().splitlines()
+    assert len(errors) == 3 and all(e.startswith("error: out: ") for e in errors), errors
+    assert "No such file or directory" in errors[0] and "is a directory" in errors[1] and "Permission denied" in errors[2]
+
+
+def test_the_generator_module_prints_no_traceback_for_a_negative_seed(tmp_path):
+    done = subprocess.run(
+        [sys.executable, "-m", "tamp_mj.generator", "--seed", "-1", "--out", str(tmp_path / "g.rddl")],
+        cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 2 and done.stderr.strip() == "error: seed: must be a non-negative integer, got -1"
