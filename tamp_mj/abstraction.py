@@ -84,7 +84,7 @@ def grasp_reach(layout: Layout, depth: float, can: str) -> float:
 
 
 def open_grip(layout: Layout, can: str) -> float:
-    """The pad opening (m) that clears `can` by GRIP_CLEARANCE, inside its footprint (layout.PAD_ROOM)."""
+    """The pad opening (m) that clears `can` by GRIP_CLEARANCE and stays inside its footprint (see layout.PAD_ROOM)."""
     return layout.can_radii[can] + GRIP_CLEARANCE
 
 

@@ -41,7 +41,9 @@ footprints touch (the domain allows it) never touch, nor do the pads around one 
 a shelf's frame or anything else outside the footprint."""
 
 MIN_CAN_RADIUS = 0.005
-"""The thinnest can the mirror builds (m): the closed pads aim GRIP_SQUEEZE inside its surface."""
+"""The thinnest can the mirror builds (m). Measured: cans of 2.75 mm radius and less spin up on their
+boards until the simulation blows up (their inertia about the axis is tiny); 4 mm works; 5 mm keeps
+a margin, and is more than the GRIP_SQUEEZE by which the closed pads aim inside a can's surface."""
 
 PAD_BOTTOM = 0.065
 """Height of the lowered pads' bottom above the board: they grasp a can's upper part."""

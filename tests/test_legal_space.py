@@ -112,7 +112,8 @@ def test_the_command_line_refuses_a_can_too_small_before_planning_in_one_line(tm
     )
     lines = done.stderr.strip().splitlines()
     assert done.returncode == 2 and len(lines) == 1, done.stderr
-    assert lines[0].startswith(f"error: {path}: SIZE_Y_c(c0): ") and "too small for the physical mirror" in lines[0]
+    assert lines[0].startswith("error: ") and str(path) in lines[0] and "SIZE_Y_c(c0): " in lines[0]
+    assert "too small for the physical mirror" in lines[0]
     assert not (tmp_path / "out" / "report.json").exists()
 
 

@@ -8,10 +8,10 @@ import pytest
 
 from tamp_mj import actions as A
 from tamp_mj import load_problem
-from tamp_mj.abstraction import is_upright, read_fluents
+from tamp_mj.abstraction import is_upright, open_grip, read_fluents
 from tamp_mj.executor import Executor
 from tamp_mj.generator import GeneratorSpec, generate_instance
-from tamp_mj.layout import CAN_HEIGHT, METRES_PER_UNIT
+from tamp_mj.layout import CAN_HEIGHT, HEADROOM, METRES_PER_UNIT
 from tamp_mj.scene import BASE_MODEL, build_scene
 
 
@@ -109,3 +109,28 @@ def test_the_weld_engages_without_moving_the_can(instance0):
     executor.step(A.pick_up("c0"))
     assert executor.data.eq_active[executor.scene.welds["c0"]]
     assert jumps and jumps[0] < 1e-4
+
+
+def test_a_footprint_holds_its_can_and_the_open_pads_and_the_frame_stands_outside_every_footprint(tmp_path):
+    problem = generated(5, tmp_path)
+    scene = build_scene(problem)
+    layout, model = scene.layout, scene.model
+    pad = model.geom("pad_left_collision").id
+    for can, (size_x, size_y) in problem.can_sizes.items():
+        outer = open_grip(layout, can) + 2 * model.geom_size[pad][0]
+        assert outer < 0.5 * size_x * METRES_PER_UNIT
+        assert model.geom_size[pad][1] < 0.5 * size_y * METRES_PER_UNIT
+    for i in range(4):
+        post = model.geom(f"post_{i}").id
+        assert abs(model.geom_pos[post][0]) - model.geom_size[post][0] >= 0.5 * layout.shelf_width - 1e-12
+
+
+def test_the_raised_hand_clears_every_cans_top_and_the_board_above(tmp_path):
+    problem = generated(2, tmp_path)
+    scene = build_scene(problem)
+    data = scene.make_data()
+    board = scene.layout.board_tops[problem.initial.working_shelf]
+    for pad in scene.pad_geoms:
+        centre, half = data.geom_xpos[pad][2], scene.model.geom_size[pad][2]
+        assert centre - half > board + CAN_HEIGHT + 0.005
+        assert centre + half < board + CAN_HEIGHT + HEADROOM - 0.005
