@@ -76,7 +76,7 @@ SPACE: dict[str, GeneratorSpec] = {
 }
 """Named regions of the legal instance space that together cover it: cans on edges, in corners and
 touching, shelves of other sizes and shapes, other arm widths, cans of unequal sides, two to six shelves.
-The property tests (tests/test_physics_space.py) and benchmarks/physics_space.py draw from them."""
+The property test (tests/test_legal_space.py) and benchmarks/physics_space.py draw from them."""
 
 
 def check_spec(seed: int, spec: GeneratorSpec) -> None:
