@@ -90,7 +90,7 @@ def test_two_to_six_shelves_are_realised(tmp_path, shelves):
 
 
 def test_the_smallest_can_the_mirror_builds_is_realised(tmp_path):
-    side = round(MIN_CAN_SIDE + 0.01, 2)
+    side = round(MIN_CAN_SIDE, 2)  # exactly at the limit
     cans = [(0, 0.0, 0.0, side, side), (1, 4.0, 7.0, 1.0, side)]
     assert_realised(load_problem(write_instance(tmp_path / "small.rddl", cans, arm=side)))
 
