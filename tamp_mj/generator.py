@@ -14,8 +14,9 @@ from tamp_mj.errors import InstanceError, TampError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.problem import load_problem
 
-# Cans are placed at least this far apart (RDDL units) unless a spec asks
-# for less: room for the reference planner's placements beside each one.
+# Cans are placed at least this far apart (RDDL units) unless a spec asks for
+# less. Physics needs no gap (a footprint holds its can and the pads, see
+# layout.PAD_ROOM); the default keeps the generator's output as it always was.
 CAN_CLEARANCE = 0.5
 
 # Placements are retried this many times per can before the request is
