@@ -80,6 +80,7 @@ class StepRecord:
     settled: bool
     sim_seconds: float
     goal_reached: bool
+    reward: float = 0.0
 
     @property
     def consistent(self) -> bool:
@@ -130,6 +131,7 @@ class Executor:
         self._next_frame = 0.0
         self._settled = True
         self._action = "start"
+        self._healthy_time = float(self.data.time)
         # The cans come to rest on their boards before the first step.
         self._settle()
 
@@ -167,6 +169,7 @@ class Executor:
             settled=self._settled,
             sim_seconds=self.data.time - sim_start,
             goal_reached=transition.goal_reached,
+            reward=transition.reward,
         )
         self.records.append(record)
         if self.observer is not None:
@@ -326,16 +329,31 @@ class Executor:
         return bool(np.max(np.abs(data.qvel[can_dofs])) <= SETTLE_SPEED)
 
     def _check_health(self) -> None:
-        data = self.data
-        where = f"step {len(self.records)} ({self._action}), t = {data.time:.3f} s"
+        data, model = self.data, self.model
+        # MuJoCo resets the data, clock included, when it detects a bad acceleration: the time of a
+        # failure is the end of this tick, one control period after the last healthy one.
+        where = f"step {len(self.records)} ({self._action}), t = {self._healthy_time + CONTROL_PERIOD:.3f} s"
         for kind, name in enumerate(WARNINGS):
             if data.warning[kind].number > 0:
-                raise PhysicsError(f"{where}: MuJoCo warned {name} (info {data.warning[kind].lastinfo}); the simulation is unstable")
-        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
-            raise PhysicsError(f"{where}: positions or velocities became NaN or infinite")
-        fastest = float(np.max(np.abs(data.qvel)))
-        if fastest > MAX_SPEED:
-            raise PhysicsError(f"{where}: a body moves at {fastest:.3g} m/s; the simulation blew up")
+                info = data.warning[kind].lastinfo
+                # For the bad-acceleration warning, MuJoCo's info is the degree of freedom that diverged.
+                culprit = f" at {self._body_of_dof(info)}" if kind == mujoco.mjtWarning.mjWARN_BADQACC and 0 <= info < model.nv else ""
+                raise PhysicsError(f"{where}: MuJoCo warned {name} (info {info}){culprit}; the simulation is unstable")
+        bad = np.flatnonzero(~np.isfinite(data.qvel))
+        if bad.size or not np.all(np.isfinite(data.qpos)):
+            culprit = f" at {self._body_of_dof(int(bad[0]))}" if bad.size else ""
+            raise PhysicsError(f"{where}: positions or velocities became NaN or infinite{culprit}")
+        fastest = int(np.argmax(np.abs(data.qvel)))
+        if abs(data.qvel[fastest]) > MAX_SPEED:
+            raise PhysicsError(f"{where}: {self._body_of_dof(fastest)} moves at {abs(data.qvel[fastest]):.3g} m/s; the simulation blew up")
+        self._healthy_time = float(data.time)
+
+    def _body_of_dof(self, dof: int) -> str:
+        """'body can_c1 (joint can_c1)': what a degree of freedom moves, for an error message."""
+        model = self.model
+        body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.dof_bodyid[dof])) or f"#{model.dof_bodyid[dof]}"
+        joint = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, int(model.dof_jntid[dof])) or f"#{model.dof_jntid[dof]}"
+        return f"body {body} (joint {joint})"
 
     def _observe(self, callback, *args) -> None:
         started = time.perf_counter()

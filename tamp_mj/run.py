@@ -17,7 +17,8 @@ from typing import Any, Sequence  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tamp_mj.abstraction import read_fluents  # noqa: E402
-from tamp_mj.errors import StateError, TampError, UsageError  # noqa: E402
+from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode  # noqa: E402
+from tamp_mj.errors import TampError, UsageError  # noqa: E402
 from tamp_mj.executor import Executor, StepRecord, consistency_rate  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
@@ -130,6 +131,8 @@ class RunResult:
     plans: list[dict[str, Any]]
     stopped_because: str
     video: Path | None
+    stop: str = "plan_ended"
+    """Why the run stopped, as a code: one of tamp_mj.episode.Stop's values."""
 
     @property
     def success(self) -> bool:
@@ -138,7 +141,10 @@ class RunResult:
 
 
 def execute(options: Options, log=print) -> RunResult:
-    """Plans, executes in physics (replanning every `replan` steps if asked) and renders; prints a row per step."""
+    """Plans, executes in physics (replanning every `replan` steps if asked) and renders; prints a row per step.
+
+    A planner failure or a physics blow-up in mid-run ends the episode with its reason; the steps
+    executed so far are kept for the summary and report.json."""
     problem = load_problem(options.instance, options.domain)
     planner = get_planner(options.plan)
     scene = build_scene(problem)
@@ -147,63 +153,42 @@ def execute(options: Options, log=print) -> RunResult:
         from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
 
         recorder = VideoRecorder(scene, options.out / "run.mp4", options.out / "frames")
-    executor = Executor(problem, seed=options.seed, scene=scene, observer=recorder)
-    planning, plans, records = 0.0, [], []
-    state, stopped = problem.initial, "the plan ended"
+    world = ExecutorWorld(problem, seed=options.seed, scene=scene, observer=recorder)
     log(f"planning with {options.plan} for {problem.name} ...", file=sys.stderr)
     log(_header())
-    while len(records) < problem.horizon:
-        started = time.perf_counter()
-        result = planner(problem, state, options.seed, dict(options.planner_options))
-        planning += time.perf_counter() - started
-        plans.append({"planner": result.planner, "from_step": len(records), "steps": len(result.actions), "seconds": result.plan_seconds})
-        actions = result.actions[: options.replan] if options.replan else result.actions
-        if not actions:
-            stopped = "the planner returned an empty plan"
-            break
-        for action in actions[: problem.horizon - len(records)]:
-            record = executor.step(action)
-            records.append(record)
-            log(_row(record))
-            if record.goal_reached:
-                break
-            if options.stop_at_mismatch and not record.consistent:
-                break
-        if records and records[-1].goal_reached:
-            stopped = "the goal was reached"
-            break
-        if options.stop_at_mismatch and records and not records[-1].consistent:
-            stopped = "the mirror disagreed (on_mismatch=stop)"
-            break
-        if not options.replan:
-            break
-        try:
-            state = executor.resync()
-        except StateError as error:
-            stopped = f"cannot replan: physics is in no symbolic state ({error})"
-            break
-        log(f"replanning from the physical state after step {len(records) - 1} ...", file=sys.stderr)
-    else:
-        stopped = f"the horizon ({problem.horizon} steps) was reached"
+    episode = run_episode(
+        world,
+        lambda state, _: planner(problem, state, options.seed, dict(options.planner_options)),
+        horizon=problem.horizon,
+        replan=options.replan,
+        stop_at_mismatch=options.stop_at_mismatch,
+        on_step=lambda step: log(_row(step.record)),
+        on_replan=lambda steps: log(f"replanning from the physical state after step {steps - 1} ...", file=sys.stderr),
+    )
+    executor = world.executor
+    if episode.stop in FAILURES:
+        log(f"stopped: {episode.reason}", file=sys.stderr)
     rendering = executor.timing.observer
     if recorder is not None:
         log(f"finishing the video ({recorder.frames} frames) ...", file=sys.stderr)
         started = time.perf_counter()
         recorder.close()
         rendering += time.perf_counter() - started
+    records = [step.record for step in episode.steps]
     return RunResult(
         options=options,
         problem=problem,
         records=records,
-        goal_reached=bool(records and records[-1].goal_reached) or (not records and problem.initial.goal_reached()),
+        goal_reached=episode.goal_reached or (not records and problem.initial.goal_reached()),
         goal_reached_in_physics=_goal_in_physics(problem, executor),
-        planning_seconds=planning,
+        planning_seconds=episode.planning_seconds,
         physics_seconds=executor.timing.physics,
         rendering_seconds=rendering,
         sim_seconds=executor.timing.sim,
-        plans=plans,
-        stopped_because=stopped,
+        plans=[{"planner": p.planner, "from_step": p.from_step, "steps": p.steps, "seconds": p.seconds} for p in episode.plans],
+        stopped_because=episode.reason,
         video=recorder.video if recorder is not None else None,
+        stop=episode.stop.value,
     )
 
 
@@ -262,6 +247,7 @@ def report(result: RunResult) -> dict[str, Any]:
         "goal_reached_in_physics": result.goal_reached_in_physics,
         "success": result.success,
         "stopped_because": result.stopped_because,
+        "stop": result.stop,
         "steps": len(result.records),
         "consistent_steps": sum(r.consistent for r in result.records),
         "consistency_rate": consistency_rate(result.records),

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import time
 from typing import Any, Mapping
 
+from tamp_mj.episode import SimulatorWorld, Stop, run_episode as run_world_episode
 from tamp_mj.errors import TampError
 from tamp_mj.experiments.tasks import problem_for
-from tamp_mj.simulator import Simulator
 
 
 def run_episode(spec: Mapping[str, Any]) -> dict[str, Any]:
@@ -21,26 +20,22 @@ def run_episode(spec: Mapping[str, Any]) -> dict[str, Any]:
     # Only the JaxPlan planners have a progress bar; the reference planner refuses options it does not have.
     if spec["planner"] != "reference":
         options["progress"] = False
-    simulator = Simulator(problem, seed=seed)
-    plans, planning_seconds, steps = 0, 0.0, 0
-    while steps < problem.horizon:
-        start = time.perf_counter()
-        try:
-            plan = planner(problem, simulator.state, seed + 1000 * plans, options).actions
-        except TampError as error:
-            return {"success": False, "steps": problem.horizon, "plans": plans, "error": str(error),
-                    "planning_seconds": planning_seconds}
-        planning_seconds += time.perf_counter() - start
-        plans += 1
-        chunk = plan[:every] if every else plan
-        if not chunk:
-            break
-        for action in chunk:
-            steps += 1
-            if simulator.step(action).goal_reached:
-                return {"success": True, "steps": steps, "plans": plans, "planning_seconds": planning_seconds}
-            if steps >= problem.horizon:
-                break
-        if not every:
-            break
-    return {"success": False, "steps": problem.horizon, "plans": plans, "planning_seconds": planning_seconds}
+    try:
+        episode = run_world_episode(
+            SimulatorWorld(problem, seed=seed),
+            lambda state, plans: planner(problem, state, seed + 1000 * plans, options),
+            horizon=problem.horizon,
+            replan=every or None,
+        )
+    except TampError as error:  # not a failure the episode stops on: bad options, an unusable planner
+        return {"success": False, "steps": problem.horizon, "plans": 0, "error": str(error), "planning_seconds": 0.0}
+    result: dict[str, Any] = {
+        "success": episode.stop is Stop.GOAL,
+        # A failed episode counts as the whole horizon, as the paper's figures do.
+        "steps": len(episode.steps) if episode.stop is Stop.GOAL else problem.horizon,
+        "plans": len(episode.plans),
+        "planning_seconds": episode.planning_seconds,
+    }
+    if episode.error is not None:
+        result["error"] = str(episode.error)
+    return result
