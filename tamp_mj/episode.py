@@ -16,7 +16,7 @@ from typing import Any, Callable, Protocol
 import numpy as np
 
 from tamp_mj.abstraction import FluentValues, state_of
-from tamp_mj.actions import Action, describe
+from tamp_mj.actions import Action
 from tamp_mj.errors import PhysicsError, PlanningError, PreconditionError, StateError
 from tamp_mj.executor import Executor, Observer
 from tamp_mj.planners.base import PlanResult
@@ -239,7 +239,7 @@ def run_episode(
             try:
                 step = world.step(action)
             except PhysicsError as error:
-                return _stopped(episode, Stop.PHYSICS_FAILED, f"physics failed at step {len(episode.steps)} ({describe(action)}): {error}", error)
+                return _stopped(episode, Stop.PHYSICS_FAILED, f"physics failed: {error}", error)
             episode.steps.append(step)
             if on_step is not None:
                 on_step(step)

@@ -330,15 +330,13 @@ class Executor:
 
     def _check_health(self) -> None:
         data, model = self.data, self.model
-        # MuJoCo resets the data, clock included, when it detects a bad acceleration: the time of a
-        # failure is the end of this tick, one control period after the last healthy one.
-        where = f"step {len(self.records)} ({self._action}), t = {self._healthy_time + CONTROL_PERIOD:.3f} s"
+        # MuJoCo resets the data, clock included, when a position, velocity or acceleration goes
+        # bad: the failure lies in this tick, which began at the last healthy check.
+        where = f"step {len(self.records)} ({self._action}), t = {self._healthy_time:.3f}-{self._healthy_time + CONTROL_PERIOD:.3f} s"
         for kind, name in enumerate(WARNINGS):
             if data.warning[kind].number > 0:
                 info = data.warning[kind].lastinfo
-                # For the bad-acceleration warning, MuJoCo's info is the degree of freedom that diverged.
-                culprit = f" at {self._body_of_dof(info)}" if kind == mujoco.mjtWarning.mjWARN_BADQACC and 0 <= info < model.nv else ""
-                raise PhysicsError(f"{where}: MuJoCo warned {name} (info {info}){culprit}; the simulation is unstable")
+                raise PhysicsError(f"{where}: MuJoCo warned {name} (info {info}){self._culprit(kind, info)}; the simulation is unstable")
         bad = np.flatnonzero(~np.isfinite(data.qvel))
         if bad.size or not np.all(np.isfinite(data.qpos)):
             culprit = f" at {self._body_of_dof(int(bad[0]))}" if bad.size else ""
@@ -347,6 +345,16 @@ class Executor:
         if abs(data.qvel[fastest]) > MAX_SPEED:
             raise PhysicsError(f"{where}: {self._body_of_dof(fastest)} moves at {abs(data.qvel[fastest]):.3g} m/s; the simulation blew up")
         self._healthy_time = float(data.time)
+
+    def _culprit(self, kind: int, info: int) -> str:
+        """' at body can_c1 (joint can_c1)' for MuJoCo's bad-value warnings, whose info is an index into qpos or qvel."""
+        model, warning = self.model, mujoco.mjtWarning
+        if kind == warning.mjWARN_BADQPOS and 0 <= info < model.nq:
+            joint = int(np.flatnonzero(model.jnt_qposadr <= info)[-1])
+            return f" at {self._body_of_dof(int(model.jnt_dofadr[joint]))}"
+        if kind in (warning.mjWARN_BADQVEL, warning.mjWARN_BADQACC) and 0 <= info < model.nv:
+            return f" at {self._body_of_dof(info)}"
+        return ""
 
     def _body_of_dof(self, dof: int) -> str:
         """'body can_c1 (joint can_c1)': what a degree of freedom moves, for an error message."""

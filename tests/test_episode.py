@@ -1,0 +1,132 @@
+"""The one episode loop: every world, every stop, and a mid-run failure that keeps the steps and says why."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import mujoco
+import numpy as np
+import pytest
+
+from tamp_mj import PhysicsError, PlanningError
+from tamp_mj import actions as A
+from tamp_mj import run
+from tamp_mj.episode import ExecutorWorld, SimulatorWorld, Stop, run_episode, state_fluents
+from tamp_mj.executor import Executor
+from tamp_mj.planners import PlanResult
+from tamp_mj.planners.reference import plan_reference, reference_plan
+
+HAND_PLAN = [A.extend(), A.move(2, 0), A.move(0, 1), A.pick_up("c0"), A.retract(), A.change_shelf("s1", "s2"), A.extend(), A.put_down("c0")]
+
+
+def fixed(actions):
+    return lambda state, plans: PlanResult("fixed", list(actions), 0.0)
+
+
+def test_the_simulator_and_the_executor_worlds_reach_the_goal_with_the_same_steps(instance0):
+    episodes = [run_episode(world, fixed(HAND_PLAN), horizon=200) for world in (SimulatorWorld(instance0), ExecutorWorld(instance0))]
+    for episode in episodes:
+        assert episode.stop is Stop.GOAL and episode.goal_reached and len(episode.steps) == 8
+        assert all(step.consistent for step in episode.steps) and episode.steps[-1].reward == 1.0
+    exact, physical = episodes[0].steps[-1], episodes[1].steps[-1]
+    assert exact.state.goal_reached() and physical.state.goal_reached()  # physics read back through the abstraction
+    assert physical.state.cans["c0"].shelf == exact.state.cans["c0"].shelf == "s2"
+
+
+def test_an_open_loop_plan_that_ends_early_stops_because_the_plan_ended(instance0):
+    episode = run_episode(SimulatorWorld(instance0), fixed(HAND_PLAN[:3]), horizon=200)
+    assert episode.stop is Stop.PLAN_ENDED and len(episode.steps) == 3 and len(episode.plans) == 1
+
+
+def test_replanning_every_k_steps_stops_at_the_horizon_with_one_plan_per_chunk(instance0):
+    episode = run_episode(SimulatorWorld(instance0), fixed([A.move(0.5, 0)] * 3), horizon=10, replan=2)
+    assert episode.stop is Stop.HORIZON and len(episode.steps) == 10 and len(episode.plans) == 5
+    assert [p.from_step for p in episode.plans] == [0, 2, 4, 6, 8]
+
+
+def test_a_planner_that_fails_mid_run_stops_the_episode_keeping_the_steps(instance0):
+    def plan(state, plans):
+        if plans == 3:
+            raise PlanningError("no plan from here")
+        return plan_reference(instance0, state, 0, {})
+
+    episode = run_episode(SimulatorWorld(instance0), plan, horizon=200, replan=1)
+    assert episode.stop is Stop.PLANNER_FAILED and len(episode.steps) == 3
+    assert "after 3 steps" in episode.reason and "no plan from here" in episode.reason
+
+
+def test_state_fluents_name_every_grounded_state_fluent_in_rddl_notation(instance0):
+    values = SimulatorWorld(instance0).fluents()
+    assert values["on-shelf(c0, s1)"] is True and values["on-shelf(c0, s2)"] is False
+    assert values["x_position_c(c1)"] == 4.0 and values["y_position_a"] == instance0.safe_y
+    assert len(values) == 3 * 2 + 3 + 2 + 2 + 3 + 3
+    assert state_fluents(instance0, {"on-shelf": np.ones((3, 2), bool), **{k: np.zeros(3) for k in ("holding", "x_position_c", "y_position_c")},
+                                     "working-shelf": np.array([True, False]), "x_position_a": 1.0, "y_position_a": 2.0})["on-shelf(c2, s2)"] is True
+
+
+def poison_a_can(executor: Executor, can: str = "c1") -> None:
+    """Gives a can a NaN velocity: MuJoCo detects a bad acceleration and resets its data, clock included."""
+    dof = executor.model.jnt_dofadr[executor.model.joint(f"can_{can}").id]
+    executor.data.qvel[dof] = np.nan
+
+
+def test_a_blow_up_mid_run_gives_the_simulated_time_and_names_the_body(instance0, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warning to MUJOCO_LOG.TXT in the working directory
+    executor = Executor(instance0)
+    for action in HAND_PLAN[:4]:
+        executor.step(action)
+    elapsed = executor.data.time
+    poison_a_can(executor)
+    with pytest.raises(PhysicsError) as raised:
+        executor.step(HAND_PLAN[4])
+    message = str(raised.value)
+    begins, ends = (float(t) for t in re.search(r"t = ([0-9.]+)-([0-9.]+) s", message).groups())
+    assert elapsed <= begins < ends <= begins + 0.011, message  # MuJoCo's own clock restarted at 0
+    assert executor.data.time < 0.011
+    assert "step 4 (retract-off-shelf)" in message and "body can_c1" in message
+
+
+def test_a_planner_failing_mid_run_writes_the_summary_and_report_with_the_reason_and_exits_1(monkeypatch, tmp_path, capsys):
+    def planner(problem, state, seed, options):
+        planner.calls += 1
+        if planner.calls == 4:
+            raise PlanningError("reference planner: no target shelf works")
+        return plan_reference(problem, state, seed, {})
+
+    planner.calls = 0
+    monkeypatch.setattr(run, "get_planner", lambda name: planner)
+    status = run.main(["instance=0", "replan=1", "render=false", f"out={tmp_path}"])
+    out = capsys.readouterr().out
+    assert status == 1
+    assert "goal reached: no" in out and "the planner failed after 3 steps" in out and "steps: 3" in out
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["stop"] == "planner_failed" and "no target shelf works" in report["stopped_because"]
+    assert report["steps"] == len(report["records"]) == 3 and report["consistency_rate"] == 1.0
+
+
+def test_a_physics_blow_up_mid_run_writes_the_summary_and_report_with_the_reason_and_exits_1(monkeypatch, tmp_path, capsys):
+    step = ExecutorWorld.step
+
+    def faulty(world, action):
+        if len(world.executor.records) == 5:
+            poison_a_can(world.executor)
+        return step(world, action)
+
+    monkeypatch.setattr(ExecutorWorld, "step", faulty)
+    monkeypatch.chdir(tmp_path)
+    status = run.main(["instance=0", "--plan", "reference", "render=false", f"out={tmp_path / 'out'}"])
+    out = capsys.readouterr().out
+    assert status == 1
+    assert "physics failed: step 5 (change-shelf(s1, s2))" in out and "steps: 5" in out
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["stop"] == "physics_failed" and "body can_c1" in report["stopped_because"]
+    assert report["steps"] == 5 and not report["success"]
+    begins = float(re.search(r"t = ([0-9.]+)-", report["stopped_because"]).group(1))
+    assert begins >= sum(r["sim_seconds"] for r in report["records"])
+
+
+def test_the_reference_plan_in_the_exact_world_is_the_one_the_planner_checked(instance0):
+    plan = reference_plan(instance0)
+    episode = run_episode(SimulatorWorld(instance0, strict=True), fixed(plan), horizon=200)
+    assert episode.stop is Stop.GOAL and len(episode.steps) == len(plan)
