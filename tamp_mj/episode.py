@@ -15,7 +15,7 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
-from tamp_mj.abstraction import FluentValues, state_of
+from tamp_mj.abstraction import FluentValues, read_fluents, state_of
 from tamp_mj.actions import Action
 from tamp_mj.errors import PhysicsError, PlanningError, PreconditionError, StateError
 from tamp_mj.executor import Executor, Observer
@@ -54,6 +54,9 @@ class World(Protocol):
 
     def state(self) -> SymbolicState:
         """The state to plan from now (StateError if the world is in no symbolic state)."""
+
+    def fluents(self) -> FluentValues:
+        """The grounded state fluents the world shows now, in RDDL notation."""
 
 
 class SimulatorWorld:
@@ -134,6 +137,10 @@ class ExecutorWorld:
         if not self.executor.records:
             return self.executor.simulator.state
         return self.executor.resync()
+
+    def fluents(self) -> FluentValues:
+        """The fluents physics shows, read through the abstraction."""
+        return read_fluents(self.scene, self.executor.data)
 
 
 def state_fluents(problem: Problem, subs: Any) -> FluentValues:

@@ -1,0 +1,77 @@
+"""`tamp_mj/CanStoragePhysics-v0`: the same spaces, each step enacted in MuJoCo and observed through the abstraction."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from tamp_mj.envs.can_storage import CanStorageEnv
+from tamp_mj.episode import ExecutorWorld, World, WorldStep
+from tamp_mj.errors import PhysicsError, StateError
+
+FRAME_SIZE = (480, 640)
+"""Height and width of a rendered frame, as the CLI's video uses."""
+
+CAMERA = "front_three_quarter"
+
+
+class CanStoragePhysicsEnv(CanStorageEnv):
+    """Each step is predicted by the RDDL simulator, enacted by the executor and read back from physics.
+
+    The observation is what the abstraction reads from MuJoCo (clipped into the observation space),
+    and the next step is predicted from there (the executor's resync). `info['mirror']` holds the
+    step's verdict: whether physics agreed with the prediction and, if not, each fluent that
+    differed. A physics blow-up or a physical state that is no symbolic state (a fallen can) ends
+    the episode by truncation, with the reason in `info['error']`. `render_mode='rgb_array'` gives
+    the off-screen MuJoCo frame (MUJOCO_GL=egl without a display)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._renderer: mujoco.Renderer | None = None
+
+    def _make_world(self) -> World:
+        return ExecutorWorld(self.problem)
+
+    def step(self, action: dict) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        """One step in physics; a blow-up truncates the episode and says why in info['error']."""
+        try:
+            return super().step(action)
+        except PhysicsError as error:
+            self._steps += 1
+            info = {**self._info(), "error": f"physics failed: {error}"}
+            return self.observations.encode(self.world.fluents()), 0.0, False, True, info
+
+    def _after_step(self, step: WorldStep, info: dict[str, Any]) -> bool:
+        record = step.record
+        info["mirror"] = {"consistent": record.consistent, "mismatches": [str(m) for m in record.mismatches]}
+        info["outcome"] = record.outcome
+        if step.goal_reached:
+            return False
+        try:
+            # Predict the next step from where physics is, as a closed-loop run replans from it.
+            self.world.state()
+        except StateError as error:
+            info["error"] = f"physics is in no symbolic state: {error}"
+            return True
+        return False
+
+    def render(self) -> np.ndarray | None:
+        """The off-screen MuJoCo frame from the front three-quarter camera (rgb_array mode)."""
+        if self.render_mode != "rgb_array":
+            return None
+        world = self.world
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(world.scene.model, *FRAME_SIZE)
+            # Shadows and reflections cost most of a CPU frame and show nothing the mirror checks.
+            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self._renderer.update_scene(world.executor.data, camera=CAMERA)
+        return self._renderer.render().copy()
+
+    def close(self) -> None:
+        """Frees the renderer's OpenGL context."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
