@@ -1,0 +1,53 @@
+"""Learning curves: the success rate over the last episodes and the episode length, against training steps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+if TYPE_CHECKING:
+    from tamp_mj.rl.train import Curve
+
+
+def rolling(values: Sequence[float], window: int) -> np.ndarray:
+    """The mean of each value and the up to `window - 1` values before it."""
+    data = np.asarray(values, dtype=float)
+    sums = np.cumsum(np.concatenate([[0.0], data]))
+    counts = np.minimum(np.arange(1, len(data) + 1), window)
+    return (sums[1:] - sums[np.maximum(0, np.arange(1, len(data) + 1) - window)]) / counts
+
+
+def plot_runs(curves: dict[str, "Curve"], title: str, path: Path, window: int = 100) -> Path:
+    """One line per run: success rate (rolling over `window` episodes) and episode length (same window)."""
+    figure = Figure(figsize=(10, 4), dpi=100)
+    success, length = figure.subplots(1, 2)
+    for label, curve in curves.items():
+        if not curve.timesteps:
+            continue
+        steps = np.asarray(curve.timesteps)
+        success.plot(steps, rolling(curve.successes, window), label=label)
+        length.plot(steps, rolling(curve.lengths, window), label=label)
+    success.set_ylim(-0.02, 1.02)
+    success.set_ylabel(f"success rate (last {window} episodes)")
+    length.set_ylabel(f"episode length (last {window} episodes)")
+    for ax in (success, length):
+        ax.set_xlabel("training steps")
+        ax.grid(alpha=0.3)
+    success.legend(fontsize=7, loc="best")
+    figure.suptitle(title, fontsize=9)
+    figure.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path)
+    return path
+
+
+def plot_run(curve: "Curve", title: str, path: Path) -> Path:
+    """The learning curve of one run."""
+    return plot_runs({"this run": curve}, title, path)

@@ -1,0 +1,26 @@
+"""The baseline's report: every run's learning curve in one figure, and the evaluation table in markdown."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from tamp_mj.rl.curves import plot_runs
+from tamp_mj.rl.evaluate import load_evaluations, table
+from tamp_mj.rl.train import Curve
+
+
+def report(root: Path, png: Path) -> str:
+    """Draws the curves of every run under `root` into `png` and returns the markdown tables of training and evaluation."""
+    runs = sorted(p.parent for p in root.glob("*/train.json"))
+    curves = {run.name: Curve(**json.loads((run / "curve.json").read_text())) for run in runs}
+    plot_runs(curves, "RL baseline on the symbolic environment (training episodes)", png)
+    lines = ["| run | steps | wall s | steps/s | training episodes | reached the goal | first goal at step |", "|---|---|---|---|---|---|---|"]
+    for run in runs:
+        s = json.loads((run / "train.json").read_text())
+        first = s["first_success_at_step"]
+        lines.append(
+            f"| {run.name} | {s['config']['steps']} | {s['wall_seconds']:.0f} | {s['steps_per_second']:.0f} | {s['episodes']} | "
+            f"{s['training_successes']} | {'never' if first is None else first} |"
+        )
+    return "\n".join(lines) + "\n\n" + table(load_evaluations(root)) + f"\n\n(curves: {png})"

@@ -1,0 +1,67 @@
+"""The RL baseline: single primitives reach the goal, and a few thousand training steps write a model, a curve and summaries."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tamp_mj.rl.__main__ import main
+from tamp_mj.rl.curves import rolling
+from tamp_mj.rl.primitives import PrimitiveActions
+from tamp_mj.rl.train import make_env
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_single_primitives_reach_the_goal_of_instance_2_through_the_discrete_wrapper():
+    env = make_env("2", "deterministic")
+    assert isinstance(env, PrimitiveActions) and env.action_space.n == 10 + 12
+    env.reset(seed=0)
+    plan = ["extend-to-shelf", "move(2, 0)", "move(0, 1)", "pick-up(c0)", "retract-off-shelf", "change-shelf(s1, s2)",
+            "extend-to-shelf", "put-down(c0)"]
+    for name in plan:
+        _, reward, terminated, truncated, info = env.step(env.names.index(name))
+        assert info["action"] == name and not truncated
+    assert terminated and info["domain_reward"] == 1.0
+
+
+def test_the_rolling_mean_averages_over_the_window_and_the_values_before_it():
+    assert rolling([1, 0, 1, 1], 2).tolist() == [1.0, 0.5, 0.5, 1.0]
+
+
+@pytest.mark.parametrize("args, field", [(["train", "algo=a2c"], "algo"), (["train", "steps=-3"], "steps"), (["fly"], "command"),
+                                          (["evaluate", "seeds=x"], "seeds"), (["train", "lr=1"], "lr")])
+def test_bad_options_are_one_line_errors_with_status_2(args, field, capsys, tmp_path):
+    assert main([*args, f"out={tmp_path}"] if args[0] != "fly" else args) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith(f"error: {field}:") and len(error.splitlines()) == 1
+
+
+def test_evaluating_a_run_that_was_never_trained_names_the_missing_model(tmp_path, capsys):
+    assert main(["evaluate", "instance=0", f"out={tmp_path}"]) == 2
+    assert "model.zip: no such file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("algo, steps", [("ppo", 2048), ("dqn", 1500)])
+def test_a_short_training_run_writes_the_model_curve_and_summary_and_evaluates_in_both_worlds(algo, steps, tmp_path):
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+    common = ["instance=2", f"algo={algo}", f"out={tmp_path}"]
+    done = subprocess.run([sys.executable, "-m", "tamp_mj.rl", "train", *common, f"steps={steps}"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "training" in done.stderr and "step/s" in done.stderr  # the progress bar
+    folder = tmp_path / f"instance2_deterministic_{algo}_seed0"
+    assert {p.name for p in folder.iterdir()} >= {"model.zip", "curve.png", "curve.json", "train.json"}
+    summary = json.loads((folder / "train.json").read_text())
+    assert summary["episodes"] == len(json.loads((folder / "curve.json").read_text())["successes"]) >= 4  # every episode that ended
+    assert main(["evaluate", *common, "seeds=2", "domains=stochastic"]) == 0
+    evaluation = json.loads((folder / "evaluation.json").read_text())
+    assert [(e["world"], e["domain"]) for e in evaluation["evaluations"]] == [("symbolic", "stochastic"), ("physics", "stochastic")]
+    for e in evaluation["evaluations"]:
+        assert len(e["episodes"]) == 2 and all(1 <= ep["steps"] <= 200 for ep in e["episodes"])
+    assert main(["report", f"out={tmp_path}", f"png={tmp_path / 'curves.png'}"]) == 0
+    assert (tmp_path / "curves.png").stat().st_size > 10_000
