@@ -35,6 +35,7 @@ def plot_runs(curves: dict[str, "Curve"], title: str, path: Path, window: int = 
         success.plot(steps, rolling(curve.successes, window), label=label)
         length.plot(steps, rolling(curve.lengths, window), label=label)
     success.set_ylim(-0.02, 1.02)
+    length.set_ylim(bottom=0)
     success.set_ylabel(f"success rate (last {window} episodes)")
     length.set_ylabel(f"episode length (last {window} episodes)")
     for ax in (success, length):
