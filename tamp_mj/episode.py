@@ -100,19 +100,23 @@ class SimulatorWorld:
 class ExecutorWorld:
     """Physics as a world: each step predicted by the simulator, enacted in MuJoCo and read back through the abstraction."""
 
-    def __init__(
-        self, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None
-    ) -> None:
-        self.problem = problem
-        self.scene = scene if scene is not None else build_scene(problem)
-        self.observer = observer
+    def __init__(self, executor: Executor, seed: int = 0) -> None:
+        self.executor = executor
+        self.problem = executor.problem
+        self.scene = executor.scene
         self.seed = seed
-        self.executor = Executor(problem, seed=seed, scene=self.scene, observer=observer)
+
+    @classmethod
+    def build(
+        cls, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None
+    ) -> "ExecutorWorld":
+        """A world around a new executor of the problem (on `scene` if given, else a new one)."""
+        return cls(Executor(problem, seed=seed, scene=scene if scene is not None else build_scene(problem), observer=observer), seed)
 
     def reset(self, seed: int | None = None) -> None:
-        """A fresh executor on the same scene: the cans back in place, the noise restarted (from `seed` if given)."""
+        """A fresh executor of the same kind on the same scene: the cans back in place, the noise restarted (from `seed` if given)."""
         self.seed = self.seed if seed is None else seed
-        self.executor = Executor(self.problem, seed=self.seed, scene=self.scene, observer=self.observer)
+        self.executor = type(self.executor)(self.problem, seed=self.seed, scene=self.scene, observer=self.executor.observer)
 
     def step(self, action: Action) -> WorldStep:
         """Predicts, enacts and compares one step (PhysicsError on a blow-up)."""

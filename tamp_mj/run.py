@@ -153,7 +153,7 @@ def execute(options: Options, log=print) -> RunResult:
         from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
 
         recorder = VideoRecorder(scene, options.out / "run.mp4", options.out / "frames")
-    world = ExecutorWorld(problem, seed=options.seed, scene=scene, observer=recorder)
+    world = ExecutorWorld(Executor(problem, seed=options.seed, scene=scene, observer=recorder), seed=options.seed)
     log(f"planning with {options.plan} for {problem.name} ...", file=sys.stderr)
     log(_header())
     episode = run_episode(

@@ -25,7 +25,7 @@ def fixed(actions):
 
 
 def test_the_simulator_and_the_executor_worlds_reach_the_goal_with_the_same_steps(instance0):
-    episodes = [run_episode(world, fixed(HAND_PLAN), horizon=200) for world in (SimulatorWorld(instance0), ExecutorWorld(instance0))]
+    episodes = [run_episode(world, fixed(HAND_PLAN), horizon=200) for world in (SimulatorWorld(instance0), ExecutorWorld.build(instance0))]
     for episode in episodes:
         assert episode.stop is Stop.GOAL and episode.goal_reached and len(episode.steps) == 8
         assert all(step.consistent for step in episode.steps) and episode.steps[-1].reward == 1.0

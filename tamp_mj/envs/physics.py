@@ -32,7 +32,7 @@ class CanStoragePhysicsEnv(CanStorageEnv):
         self._renderer: mujoco.Renderer | None = None
 
     def _make_world(self) -> World:
-        return ExecutorWorld(self.problem)
+        return ExecutorWorld.build(self.problem)
 
     def step(self, action: dict) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One step in physics; a blow-up truncates the episode and says why in info['error']."""
