@@ -20,7 +20,7 @@ def report(root: Path, png: Path) -> str:
         s = json.loads((run / "train.json").read_text())
         first = s["first_success_at_step"]
         lines.append(
-            f"| {run.name} | {s['config']['steps']} | {s['wall_seconds']:.0f} | {s['steps_per_second']:.0f} | {s['episodes']} | "
+            f"| {run.name} | {s.get('trained_steps', s['config']['steps'])} | {s['wall_seconds']:.0f} | {s['steps_per_second']:.0f} | {s['episodes']} | "
             f"{s['training_successes']} | {'never' if first is None else first} |"
         )
     return "\n".join(lines) + "\n\n" + table(load_evaluations(root)) + f"\n\n(curves: {png})"

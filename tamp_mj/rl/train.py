@@ -120,8 +120,10 @@ def train(config: RunConfig) -> dict[str, Any]:
         "config": {**asdict(config), "out": str(config.out)},
         "hyperparameters": HYPERPARAMETERS[config.algo],
         "environments": ENVIRONMENTS_PER_LEARNER[config.algo],
+        # PPO rounds the budget up to whole rollouts (4 x 512 steps).
+        "trained_steps": int(model.num_timesteps),
         "wall_seconds": wall,
-        "steps_per_second": config.steps / wall,
+        "steps_per_second": model.num_timesteps / wall,
         "episodes": len(curve.successes),
         "training_successes": int(sum(curve.successes)),
         f"success_rate_last_{WINDOW}_episodes": curve.success_rate(),
