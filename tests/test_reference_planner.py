@@ -1,6 +1,9 @@
-"""The reference planner reaches the goal, as pyRDDLGym's own environment judges it."""
+"""The reference planner reaches the goal, as pyRDDLGym's own environment judges it, or says why it cannot."""
 
 from __future__ import annotations
+
+from itertools import combinations
+from pathlib import Path
 
 import numpy as np
 import pyRDDLGym
@@ -12,6 +15,8 @@ from tamp_mj.generator import GeneratorSpec, generate_instance
 from tamp_mj.errors import UsageError
 from tamp_mj.planners.reference import plan_reference, reference_plan
 from tamp_mj.simulator import Simulator
+
+DATA = Path(__file__).parent / "data"
 
 
 def rewards_in_pyrddlgym(problem, plan) -> list[float]:
@@ -84,7 +89,7 @@ def test_an_unsolvable_instance_raises_a_planning_error(tmp_path):
         text = text.replace(old, new)
     path = tmp_path / "crowded.rddl"
     path.write_text(text)
-    with pytest.raises(PlanningError, match="no free place"):
+    with pytest.raises(PlanningError, match="no plan exists: the cans' footprints cover 4.5 square units, more than a shelf's 2.56"):
         reference_plan(load_problem(path))
 
 
@@ -123,3 +128,121 @@ def test_the_reference_planner_refuses_options_it_does_not_have(instance0):
     assert plan_reference(instance0, None, 0, {"replan": 2}).actions == reference_plan(instance0)
     with pytest.raises(UsageError, match="colour"):
         plan_reference(instance0, None, 0, {"colour": "red"})
+
+
+def final_state(problem, plan):
+    sim = Simulator(problem)
+    for action in plan:
+        transition = sim.step(action, strict=True)
+    return transition.state
+
+
+@pytest.mark.parametrize("shelves, cans", [(4, 8), (4, 10), (6, 12)])
+def test_every_seed_of_the_generators_crowded_settings_is_solved(tmp_path, shelves, cans):
+    # The generator's 4 x 8 was solved for 7 of 20 seeds, 4 x 10 and 6 x 12 for none, before the look-ahead.
+    for seed in range(20):
+        path = generate_instance(seed, tmp_path / f"g{seed}.rddl", GeneratorSpec(n_shelves=shelves, n_cans=cans))
+        problem = load_problem(path)
+        plan = reference_plan(problem)
+        rewards = rewards_in_pyrddlgym(problem, plan)
+        assert len(rewards) == len(plan) and rewards[-1] == 1.0, f"seed {seed}"
+
+
+def test_sixteen_cans_are_gathered(tmp_path):
+    path = generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=4, n_cans=16))
+    problem = load_problem(path)
+    plan = reference_plan(problem)
+    assert rewards_in_pyrddlgym(problem, plan)[-1] == 1.0
+
+
+def test_cans_put_down_on_a_roomy_shelf_keep_a_clearance_from_each_other(tmp_path):
+    # The generator keeps its cans 0.5 apart; the planner adds its own with the same gap when there is room.
+    for seed in range(5):
+        problem = load_problem(generate_instance(seed, tmp_path / "g.rddl", GeneratorSpec(n_shelves=4, n_cans=8)))
+        state = final_state(problem, reference_plan(problem))
+        rects = [problem.can_rect(c, state) for c in state.cans]
+        for a, b in combinations(rects, 2):
+            gap = max(b.x0 - a.x1, a.x0 - b.x1, b.y0 - a.y1, a.y0 - b.y1)
+            assert gap >= 0.5 - 1e-9
+
+
+def test_a_tight_3x3_instance_with_a_half_wide_arm_is_solved_with_cans_touching():
+    problem = load_problem(DATA / "tight_3x3.rddl")
+    plan = reference_plan(problem)
+    assert rewards_in_pyrddlgym(problem, plan)[-1] == 1.0
+    state = final_state(problem, plan)
+    rects = [problem.can_rect(c, state) for c in state.cans]
+    gaps = [max(b.x0 - a.x1, a.x0 - b.x1, b.y0 - a.y1, a.y0 - b.y1) for a, b in combinations(rects, 2)]
+    assert min(gaps) < 1e-6  # six 1 x 1 cans on a 3 x 3 shelf cannot all keep a gap
+
+
+def test_cans_blocking_the_only_possible_target_are_moved_deeper_first():
+    problem = load_problem(DATA / "rearrange_3x3.rddl")
+    plan = reference_plan(problem)
+    assert rewards_in_pyrddlgym(problem, plan)[-1] == 1.0
+    sim, moved_on_s1 = Simulator(problem), []
+    for action in plan:
+        before = sim.state
+        after = sim.step(action, strict=True).state
+        if before.held_can and not after.held_can and after.working_shelf == "s1" and before.held_can in problem.initial.cans_on("s1"):
+            moved_on_s1.append(before.held_can)
+    assert moved_on_s1  # a can of s1 itself was picked up and put back on s1
+
+
+def test_a_huge_shelf_is_planned_on_like_a_small_one(tmp_path):
+    # Candidate places come from the cans' edges, not from a grid over the shelf (benchmarks/reference_planning.py).
+    problem = load_problem(generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=2, n_cans=5, shelf_size=1000.0)))
+    assert rewards_in_pyrddlgym(problem, reference_plan(problem))[-1] == 1.0
+
+
+def write_instance(path, size, arm, cans):
+    """An instance with square shelves of `size`, an arm `arm` wide and cans (name, shelf, x, y, size_x, size_y)."""
+    shelves = sorted({c[1] for c in cans} | {"s1", "s2"})
+    path.write_text(f"""
+non-fluents nf {{ domain = can_storage; objects {{ shelf : {{{", ".join(shelves)}}}; can : {{{", ".join(c[0] for c in cans)}}}; }};
+  non-fluents {{ MIN_X = 0.0; MAX_X = {size}; MIN_Y = 0.0; MAX_Y = {size}; SIZE_X_a = {arm}; EPSILON = 1.0; SAFE_POSITION_Y = -5.0;
+  {" ".join(f"SIZE_X_c({c[0]}) = {c[4]}; SIZE_Y_c({c[0]}) = {c[5]};" for c in cans)} }}; }}
+instance inst {{ domain = can_storage; non-fluents = nf; init-state {{ working-shelf(s1) = true; x_position_a = 0.0; y_position_a = -5.0;
+  {" ".join(f"on-shelf({c[0]}, {c[1]}) = true; x_position_c({c[0]}) = {c[2]}; y_position_c({c[0]}) = {c[3]};" for c in cans)} }};
+  max-nondef-actions = pos-inf; horizon = 200; discount = 0.99; }}
+""")
+    return path
+
+
+def test_two_cans_that_fit_on_a_shelf_neither_side_by_side_nor_one_behind_the_other_have_no_plan(tmp_path):
+    path = write_instance(tmp_path / "i.rddl", 3.0, 1.0, [("c0", "s1", 0.0, 0.0, 1.6, 1.6), ("c1", "s2", 1.0, 1.0, 1.6, 1.6)])
+    with pytest.raises(PlanningError, match=r"no plan exists: c0 \(1.6 x 1.6\) and c1 \(1.6 x 1.6\) fit on a 3 x 3 shelf neither side by side"):
+        reference_plan(load_problem(path))
+
+
+def test_cans_the_arm_can_never_pick_up_on_two_shelves_have_no_plan(tmp_path):
+    # A 2-wide arm's centre line never comes nearer a wall than 1: a 0.5-wide can in a corner stays there.
+    path = write_instance(tmp_path / "i.rddl", 5.0, 2.0, [("c0", "s1", 0.0, 0.0, 0.5, 0.5), ("c1", "s2", 4.5, 4.5, 0.5, 0.5)])
+    with pytest.raises(PlanningError, match=r"no plan exists: not on s1: c1 on s2 can never be picked up.*not on s2: c0 on s1"):
+        reference_plan(load_problem(path))
+
+
+def test_an_instance_the_proofs_miss_ends_with_the_search_named_in_the_message(tmp_path):
+    # Three 1.1 x 0.9 cans on 2 x 2 shelves: no two fit side by side, three do not fit one behind the other.
+    cans = [("c0", "s1", 0.0, 0.0, 1.1, 0.9), ("c1", "s1", 0.0, 1.0, 1.1, 0.9), ("c2", "s2", 0.5, 0.5, 1.1, 0.9)]
+    problem = load_problem(write_instance(tmp_path / "i.rddl", 2.0, 0.5, cans))
+    with pytest.raises(PlanningError, match="search") as raised:
+        reference_plan(problem, search_budget=20)
+    assert "no plan found within the search budget of 20 expansions" in str(raised.value) or "every arrangement" in str(raised.value)
+
+
+def test_replanning_after_every_step_of_a_tight_instance_takes_no_more_steps():
+    problem = load_problem(DATA / "rearrange_3x3.rddl")
+    sim = Simulator(problem)
+    length = len(reference_plan(problem))
+    for step in range(length):
+        transition = sim.step(reference_plan(problem, sim.state)[0], strict=True)
+        if transition.goal_reached:
+            break
+    assert transition.goal_reached and step + 1 <= length
+
+
+def test_the_search_budget_is_an_option_of_the_planner(instance0):
+    assert plan_reference(instance0, None, 0, {"search_budget": 5}).actions == reference_plan(instance0)
+    with pytest.raises(UsageError, match="search_budget"):
+        plan_reference(instance0, None, 0, {"search_budget": -1})

@@ -1,0 +1,114 @@
+"""The reference planner: a plan that gathers every can on one shelf, checked step by step in pyRDDLGym's strict simulator.
+
+For each target shelf a constructive strategy fetches the cans one at a time and puts each at the
+cheapest place after which the cans still to come fit (`constructive`); if no target works, a
+search over moves of single cans, rearrangements and parking included, looks for a state from
+which the constructive strategy finishes (`search`). The shortest plan found is replayed in the
+strict simulator before it is returned. When there is none, the error says why: a proof that no
+plan exists (`feasibility`), or the search budget that ran out.
+"""
+
+from __future__ import annotations
+
+import time
+
+from tamp_mj.actions import Action
+from tamp_mj.errors import PlanningError, PreconditionError, UsageError
+from tamp_mj.planners.base import PlanResult
+from tamp_mj.planners.reference.constructive import plan_to
+from tamp_mj.planners.reference.feasibility import impossible_targets, no_plan_exists
+from tamp_mj.planners.reference.search import DEFAULT_BUDGET, priority, search
+from tamp_mj.problem import Problem, load_problem
+from tamp_mj.simulator import Simulator
+from tamp_mj.symbolic_state import SymbolicState
+
+
+def reference_plan(problem: Problem, state: SymbolicState | None = None, search_budget: int = DEFAULT_BUDGET) -> list[Action]:
+    """The shortest plan found over all target shelves, from `state` (default: the initial state).
+
+    For a stochastic problem the plan is made in the deterministic domain but accepts any pose from
+    which the next grasp works, so that replanning after every noisy step makes progress.
+    """
+    deterministic = load_problem(problem.instance_path, "deterministic") if problem.stochastic else problem
+    start = state if state is not None else problem.initial
+    tolerant = problem.stochastic
+    if start.goal_reached():
+        return []
+    reason = no_plan_exists(deterministic, start)
+    if reason is not None:
+        raise PlanningError(f"{problem.instance_path}: no plan exists: {reason}")
+    excluded = impossible_targets(deterministic, start)
+    targets = [s for s in deterministic.shelves if s not in excluded]
+    plans, failures = [], {}
+    # Rearranging the target's own cans costs steps: only where the cans do not fit otherwise.
+    for target in targets:
+        for rearrange in (False, True):
+            try:
+                plans.append(plan_to(deterministic, start, target, tolerant, rearrange))
+                break
+            except PlanningError as error:
+                failures[target] = str(error)
+    searched = []
+    if not plans:
+        # The most promising target first: the one on which packing fits the most waiting cans.
+        for target in sorted(targets, key=lambda t: priority(deterministic, start, t, tolerant, 0)):
+            result = search(deterministic, start, target, tolerant, search_budget)
+            searched.append((target, result))
+            if result.plan is not None:
+                plans.append(result.plan)
+                break
+    if not plans:
+        raise PlanningError(f"{problem.instance_path}: {_no_plan_found(searched, failures, excluded, search_budget)}")
+    return _first_verified(deterministic, start, sorted(plans, key=len))
+
+
+def _no_plan_found(searched, failures: dict[str, str], excluded: dict[str, str], budget: int) -> str:
+    """Why no plan was found: each target's constructive failure and how its search ended."""
+    if searched and all(result.exhausted for _, result in searched):
+        ending = (
+            "the search tried every arrangement it can reach over its candidate places "
+            f"({', '.join(f'{t}: {r.expansions} states' for t, r in searched)}) without the budget running out"
+        )
+    else:
+        ending = f"no plan found within the search budget of {budget} expansions per target shelf (option search_budget)"
+    parts = [f"{t}: {why}" for t, why in failures.items()] + [f"{t}: {why}" for t, why in excluded.items()]
+    return f"{ending}; " + "; ".join(parts)
+
+
+def _first_verified(problem: Problem, start: SymbolicState, plans: list[list[Action]]) -> list[Action]:
+    """The first plan that pyRDDLGym's strict simulator steps through to the goal, cut at the step that reaches it."""
+    simulator = Simulator(problem)
+    errors = []
+    for plan in plans:
+        simulator.set_state(start)
+        try:
+            for step, action in enumerate(plan):
+                if simulator.step(action, strict=True).goal_reached:
+                    return plan[: step + 1]
+        except PreconditionError as error:
+            errors.append(str(error))
+            continue
+        errors.append("the plan ends before the goal")
+    raise PlanningError(
+        f"{problem.instance_path}: the planner's rules and pyRDDLGym disagree (a bug): " + "; ".join(errors)
+    )
+
+
+# run.py passes replan=K to every planner.
+OPTIONS = frozenset({"replan", "search_budget"})
+
+
+def plan_reference(problem: Problem, state: SymbolicState | None, seed: int, options: dict) -> PlanResult:
+    """The reference planner behind the common planner signature; the seed is unused, it is exact."""
+    unknown = sorted(set(options) - OPTIONS)
+    if unknown:
+        raise UsageError(unknown[0], f"not an option of the reference planner, whose options are {', '.join(sorted(OPTIONS))}")
+    budget = options.get("search_budget", DEFAULT_BUDGET)
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 0:
+        raise UsageError("search_budget", f"must be a whole number of expansions, 0 or more, got {budget!r}")
+    started = time.perf_counter()
+    actions = reference_plan(problem, state, search_budget=budget)
+    return PlanResult("reference", actions, time.perf_counter() - started)
+
+
+__all__ = ["OPTIONS", "plan_reference", "reference_plan"]
