@@ -1,15 +1,17 @@
-"""Renders: an MP4 with a frame per frame period of simulated time, not blank, and a PNG key frame per step."""
+"""Renders: an MP4 with a frame per frame period of simulated time, not blank, the same for the same run, and a PNG key frame per step."""
 
 from __future__ import annotations
 
+import copy
 from dataclasses import replace
 
 import imageio.v2 as imageio
+import mujoco
 import numpy as np
 
 from tamp_mj import actions as A
 from tamp_mj.executor import Executor
-from tamp_mj.render import VideoRecorder, draw_state
+from tamp_mj.render import SceneView, StatePanel, VideoRecorder, draw_state
 from tamp_mj.scene import build_scene
 
 FPS = 5.0
@@ -47,3 +49,63 @@ def test_the_symbolic_drawing_shows_cans_in_red_and_an_arm_in_black_as_deep_as_i
     _, black_deep = colours(replace(safe, arm_y=8.0))
     assert red > 20
     assert black_deep > black_safe + 50  # a longer black bar
+
+
+def mid_plan_data(problem, steps):
+    """Physics after the first `steps` steps of instance 0's reference plan (the arm on a shelf, holding a can)."""
+    from tamp_mj.planners.reference import reference_plan
+
+    executor = Executor(problem)
+    executor.run(reference_plan(problem)[:steps])
+    return executor.scene, executor.data
+
+
+def full_render(model, data, width, height):
+    renderer = mujoco.Renderer(model, height, width)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+    renderer.update_scene(data, camera="front_three_quarter")
+    image = renderer.render()
+    renderer.close()
+    return image
+
+
+def test_a_view_of_the_moving_bodies_over_the_static_background_is_the_full_render_pixel_for_pixel(instance0):
+    scene, data = mid_plan_data(instance0, 5)  # c0 held, retracted
+    model = copy.deepcopy(scene.model)
+    model.vis.quality.offsamples = 0  # without multisampling a frame is exactly the full render
+    view = SceneView(model, 160, 120, "front_three_quarter")
+    assert view.layered
+    composed = view.render(data)
+    view.close()
+    assert np.array_equal(composed, full_render(model, data, 160, 120))
+
+
+def test_a_see_through_body_makes_the_view_render_everything_every_frame(instance0):
+    scene, data = mid_plan_data(instance0, 2)
+    model = copy.deepcopy(scene.model)
+    model.geom_rgba[scene.can_geoms["c0"], 3] = 0.5
+    model.geom_matid[scene.can_geoms["c0"]] = -1
+    view = SceneView(model, 96, 72, "front_three_quarter")
+    assert not view.layered
+    image = view.render(data)
+    view.close()
+    assert np.array_equal(image, full_render(model, data, 96, 72))
+
+
+def test_two_recordings_of_one_run_are_the_same_video(instance0, tmp_path):
+    videos = []
+    for name in ("a", "b"):
+        scene = build_scene(instance0)
+        recorder = VideoRecorder(scene, tmp_path / f"{name}.mp4", fps=FPS, width=WIDTH, height=HEIGHT)
+        Executor(instance0, scene=scene, observer=recorder).run([A.move(2, 0), A.extend()])
+        recorder.close()
+        videos.append([frame for frame in imageio.get_reader(tmp_path / f"{name}.mp4")])
+    assert len(videos[0]) == len(videos[1]) and all(np.array_equal(a, b) for a, b in zip(*videos))
+
+
+def test_a_new_caption_changes_only_the_caption(instance0):
+    panel = StatePanel(instance0, 300, 150)
+    panel.draw(instance0.initial, "step 0: move(2, 0)")
+    recaptioned = panel.recaption("step 0: move(2, 0) (mirror agreed)")
+    assert np.array_equal(recaptioned, draw_state(instance0, instance0.initial, "step 0: move(2, 0) (mirror agreed)", 300, 150))

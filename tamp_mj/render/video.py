@@ -1,0 +1,123 @@
+"""The executor's video observer: an MP4 of the 3D view beside the symbolic drawing, and a PNG key frame per step."""
+
+from __future__ import annotations
+
+import queue
+import threading
+from pathlib import Path
+
+import imageio.v2 as imageio
+import mujoco
+import numpy as np
+from PIL import Image
+
+from tamp_mj.executor import StepRecord
+from tamp_mj.render.panel import StatePanel
+from tamp_mj.render.view import SceneView
+from tamp_mj.scene import Scene
+from tamp_mj.symbolic_state import SymbolicState
+
+ENCODER_OPTIONS = ("-preset", "ultrafast")
+"""x264's fastest preset: a third of the default's CPU time per frame, at a slightly higher PSNR and a
+larger file (benchmarks/render_throughput.py); x264 runs in ffmpeg's own process, beside the renderer."""
+
+QUEUED_FRAMES = 8
+"""Frames that may wait for the encoder while the next ones render (2 MB each at 1280 x 480)."""
+
+PNG_COMPRESSION = 1
+"""zlib level of the key frames: level 1 writes several times faster than the default for a file
+about a third larger; PNG stays lossless."""
+
+
+class VideoRecorder:
+    """An executor observer that writes the 3D view beside the symbolic drawing to an MP4, and a PNG per step."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        video: str | Path,
+        key_frames: str | Path | None = None,
+        fps: float = 30.0,
+        width: int = 640,
+        height: int = 480,
+        camera: str = "front_three_quarter",
+    ) -> None:
+        if width % 2 or height % 2:
+            raise ValueError(f"video frames need even sizes for H.264, got {width} x {height}")
+        self.scene = scene
+        self.frame_period = 1.0 / fps
+        self.video = Path(video)
+        self.video.parent.mkdir(parents=True, exist_ok=True)
+        self.key_frames = Path(key_frames) if key_frames is not None else None
+        if self.key_frames is not None:
+            self.key_frames.mkdir(parents=True, exist_ok=True)
+        self.view = SceneView(scene.model, width, height, camera)
+        self.writer = _Encoder(imageio.get_writer(
+            self.video, fps=fps, codec="libx264", macro_block_size=2, ffmpeg_log_level="error",
+            output_params=list(ENCODER_OPTIONS),
+        ))
+        self.frames = 0
+        self.panel = StatePanel(scene.problem, width, height)
+        self._drawing = self.panel.draw(scene.problem.initial, "start")
+        self._caption = ""
+
+    def begin_step(self, step: int, action: str, predicted: SymbolicState) -> None:
+        """Draws the state the step should reach, captioned with the action: once per step, reused by its frames."""
+        self._caption = f"step {step}: {action}"
+        self._drawing = self.panel.draw(predicted, self._caption)
+
+    def frame(self, data: mujoco.MjData) -> None:
+        """Appends one video frame."""
+        self.writer.append(np.concatenate([self.view.render(data), self._drawing], axis=1))
+        self.frames += 1
+
+    def end_step(self, record: StepRecord, data: mujoco.MjData) -> None:
+        """Writes the settled step as a key frame, captioned with the mirror's verdict."""
+        if self.key_frames is None:
+            return
+        verdict = "mirror agreed" if record.consistent else f"mirror disagreed on {len(record.mismatches)} fluents"
+        self._drawing = self.panel.recaption(f"{self._caption} ({verdict})")
+        image = np.concatenate([self.view.render(data), self._drawing], axis=1)
+        Image.fromarray(image).save(self.key_frames / f"step_{record.step:03d}.png", compress_level=PNG_COMPRESSION)
+
+    def close(self) -> None:
+        """Finishes the video file."""
+        self.writer.close()
+        self.view.close()
+
+
+class _Encoder:
+    """Feeds frames to a video writer from a thread of its own, so that piping a frame to ffmpeg overlaps rendering the next.
+
+    Frames keep their order; an error in the thread surfaces at the next frame or at close."""
+
+    def __init__(self, writer) -> None:
+        self.writer = writer
+        self.frames: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, name="video encoder", daemon=True)
+        self.thread.start()
+
+    def append(self, frame: np.ndarray) -> None:
+        """Queues one frame (waits while the queue is full)."""
+        self._raise()
+        self.frames.put(frame)
+
+    def close(self) -> None:
+        """Writes the frames still queued and finishes the file."""
+        self.frames.put(None)
+        self.thread.join()
+        self.writer.close()
+        self._raise()
+
+    def _run(self) -> None:
+        while (frame := self.frames.get()) is not None:
+            if self.error is None:
+                try:
+                    self.writer.append_data(frame)
+                except BaseException as error:  # handed to the main thread, which raises it
+                    self.error = error
+
+    def _raise(self) -> None:
+        if self.error is not None:
+            raise self.error

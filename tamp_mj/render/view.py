@@ -1,0 +1,119 @@
+"""A fixed camera's off-screen view of a scene: what never moves is rendered once, what moves every frame.
+
+On a CPU (EGL on Mesa's llvmpipe) a frame's cost is filling the pixels: the textured floor covers
+most of the view and multisampling doubles the work. The floor, the shelves' frame and boards and
+the gantry's rail never move, and neither do the camera and the lights, so they are rendered once,
+multisampled, with their depth; each frame renders only the bodies that move, on an empty
+background, and takes their pixel wherever it is nearer than the background's. Without shadows,
+reflections or transparency, no pixel of a moving body depends on the static ones, so a frame is
+the full render's, pixel for pixel, but for the multisampled edges of the static part (which stay
+smooth) and those of the moving bodies (which are not multisampled). A scene where this does not
+hold (a camera or light that moves, a see-through body) is rendered whole every frame.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+
+# The geom group that holds the static geoms in the view's own copy of the model; hidden by default.
+STATIC_GROUP = 5
+
+VISIBLE_GROUPS = mujoco.MjvOption().geomgroup.copy()
+"""The geom groups a default view shows (0 to 2: Menagerie's visual geoms, not the collision class)."""
+
+
+class SceneView:
+    """Renders `camera` of `model` at width x height; `render(data)` is the image of one state, top row first."""
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int, camera: str) -> None:
+        # The view's own copy: regrouping geoms must not touch the model physics runs on.
+        self.model = copy.deepcopy(model)
+        self.width, self.height = width, height
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self.camera.fixedcamid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        if self.camera.fixedcamid < 0:
+            raise ValueError(f"the scene has no camera named {camera!r}")
+        self.viewport = mujoco.MjrRect(0, 0, width, height)
+        self.layered = _layers_hold(self.model, self.camera.fixedcamid)
+        static = _static_geoms(self.model)
+        # Native group-5 geoms are hidden by default: keep them hidden in both passes.
+        self.model.geom_group[self.model.geom_group == STATIC_GROUP] = STATIC_GROUP - 1
+        if self.layered:
+            self.model.geom_group[static] = STATIC_GROUP
+        self.gl = mujoco.GLContext(width, height)
+        self.gl.make_current()
+        self.scene = mujoco.MjvScene(self.model, maxgeom=max(1000, 2 * self.model.ngeom))
+        # Shadows and reflections cost most of a CPU frame and show nothing the mirror checks.
+        self.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        self.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self.multisampled = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        self.context = self.multisampled
+        if self.layered:
+            samples = self.model.vis.quality.offsamples
+            self.model.vis.quality.offsamples = 0
+            self.context = mujoco.MjrContext(self.model, mujoco.mjtFontScale.mjFONTSCALE_150)
+            self.model.vis.quality.offsamples = samples
+        self.moving = mujoco.MjvOption()
+        self.moving.geomgroup[STATIC_GROUP] = 0
+        self.background: np.ndarray | None = None
+        self.background_depth: np.ndarray | None = None
+        self._rgb = np.empty((height, width, 3), dtype=np.uint8)
+        self._depth = np.empty((height, width), dtype=np.float32)
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """The view of `data`'s state, top row first (a new array, possibly not contiguous)."""
+        self.gl.make_current()
+        if not self.layered:
+            self._draw(data, mujoco.MjvOption(), mujoco.mjtCatBit.mjCAT_ALL, self.multisampled, skybox=True)
+            return self._rgb[::-1].copy()  # OpenGL's rows run bottom-up
+        if self.background is None:
+            self._draw_background(data)
+        self._draw(data, self.moving, mujoco.mjtCatBit.mjCAT_ALL, self.context, skybox=False)
+        frame = self.background.copy()
+        np.copyto(frame, self._rgb, where=(self._depth < self.background_depth)[..., None])
+        return frame[::-1]  # OpenGL's rows run bottom-up
+
+    def close(self) -> None:
+        """Releases the OpenGL resources."""
+        self.gl.make_current()
+        for context in {id(self.multisampled): self.multisampled, id(self.context): self.context}.values():
+            context.free()
+        self.gl.free()
+
+    def _draw_background(self, data: mujoco.MjData) -> None:
+        option = mujoco.MjvOption()
+        option.geomgroup[:] = 0
+        option.geomgroup[STATIC_GROUP] = 1
+        option.sitegroup[:] = 0
+        option.tendongroup[:] = 0
+        static = mujoco.mjtCatBit.mjCAT_STATIC | mujoco.mjtCatBit.mjCAT_DYNAMIC  # no decorations
+        self._draw(data, option, static, self.multisampled, skybox=True)
+        self.background, self.background_depth = self._rgb.copy(), self._depth.copy()
+
+    def _draw(self, data: mujoco.MjData, option: mujoco.MjvOption, categories: int, context: mujoco.MjrContext, skybox: bool) -> None:
+        self.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = skybox
+        mujoco.mjv_updateScene(self.model, data, option, None, self.camera, categories, self.scene)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, context)
+        mujoco.mjr_render(self.viewport, self.scene, context)
+        mujoco.mjr_readPixels(self._rgb, self._depth, self.viewport, context)
+
+
+def _static_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """Which geoms a default view shows and that never move: those of bodies welded to the world."""
+    return (model.body_weldid[model.geom_bodyid] == 0) & VISIBLE_GROUPS[model.geom_group].astype(bool)
+
+
+def _layers_hold(model: mujoco.MjModel, camera: int) -> bool:
+    """Whether a frame is its static part plus its moving part: a still camera and lights, and nothing see-through."""
+    still = lambda body: model.body_weldid[body] == 0  # noqa: E731
+    fixed = int(mujoco.mjtCamLight.mjCAMLIGHT_FIXED)
+    if not (still(model.cam_bodyid[camera]) and model.cam_mode[camera] == fixed):
+        return False
+    if any(not still(model.light_bodyid[i]) or model.light_mode[i] != fixed for i in range(model.nlight)):
+        return False
+    materials = model.geom_matid[model.geom_matid >= 0]
+    return bool(np.all(model.geom_rgba[:, 3] >= 1.0) and np.all(model.mat_rgba[materials, 3] >= 1.0))
