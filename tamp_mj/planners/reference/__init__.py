@@ -17,7 +17,7 @@ from tamp_mj.errors import PlanningError, PreconditionError, UsageError
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.reference.constructive import plan_to
 from tamp_mj.planners.reference.feasibility import impossible_targets, no_plan_exists
-from tamp_mj.planners.reference.search import DEFAULT_BUDGET, priority, search
+from tamp_mj.planners.reference.search import DEFAULT_BUDGET, SearchResult, search
 from tamp_mj.problem import Problem, load_problem
 from tamp_mj.simulator import Simulator
 from tamp_mj.symbolic_state import SymbolicState
@@ -48,29 +48,23 @@ def reference_plan(problem: Problem, state: SymbolicState | None = None, search_
                 break
             except PlanningError as error:
                 failures[target] = str(error)
-    searched = []
     if not plans:
-        # The most promising target first: the one on which packing fits the most waiting cans.
-        for target in sorted(targets, key=lambda t: priority(deterministic, start, t, tolerant, 0)):
-            result = search(deterministic, start, target, tolerant, search_budget)
-            searched.append((target, result))
-            if result.plan is not None:
-                plans.append(result.plan)
-                break
-    if not plans:
-        raise PlanningError(f"{problem.instance_path}: {_no_plan_found(searched, failures, excluded, search_budget)}")
+        result = search(deterministic, start, targets, tolerant, search_budget)
+        if result.plan is None:
+            raise PlanningError(f"{problem.instance_path}: {_no_plan_found(result, failures, excluded, search_budget)}")
+        plans.append(result.plan)
     return _first_verified(deterministic, start, sorted(plans, key=len))
 
 
-def _no_plan_found(searched, failures: dict[str, str], excluded: dict[str, str], budget: int) -> str:
-    """Why no plan was found: each target's constructive failure and how its search ended."""
-    if searched and all(result.exhausted for _, result in searched):
+def _no_plan_found(result: SearchResult, failures: dict[str, str], excluded: dict[str, str], budget: int) -> str:
+    """Why no plan was found: how the search ended, and each target's constructive failure or exclusion."""
+    if result.exhausted:
         ending = (
-            "the search tried every arrangement it can reach over its candidate places "
-            f"({', '.join(f'{t}: {r.expansions} states' for t, r in searched)}) without the budget running out"
+            f"no plan found: the search tried every arrangement it reaches over its candidate places "
+            f"({result.expansions} states) before its budget of {budget} ran out"
         )
     else:
-        ending = f"no plan found within the search budget of {budget} expansions per target shelf (option search_budget)"
+        ending = f"no plan found within the search budget of {budget} expansions (option search_budget)"
     parts = [f"{t}: {why}" for t, why in failures.items()] + [f"{t}: {why}" for t, why in excluded.items()]
     return f"{ending}; " + "; ".join(parts)
 

@@ -1,6 +1,6 @@
 """The fallback: best-first search over single-can moves for a state from which the constructive strategy finishes.
 
-A move takes one can that can be picked up now, from any shelf, to a candidate place: the deepest
+Each target shelf is searched in turn. A move takes one can that can be picked up now, from any shelf, to a candidate place: the deepest
 places on the target shelf (rearranging the target's own cans too) or the deepest place of another
 shelf (parking a can out of the way). States are ordered by how many waiting cans greedy packing
 still cannot fit on the target, then by how many wait, then by plan length. Every move is built
@@ -22,8 +22,8 @@ from tamp_mj.planners.reference.reach import CLEARANCE, Carried, Spot, grasp_x, 
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
-DEFAULT_BUDGET = 200
-"""States the search expands per target shelf before it gives up (the option `search_budget`)."""
+DEFAULT_BUDGET = 500
+"""States the search expands, over all target shelves, before it gives up (the option `search_budget`)."""
 
 TARGET_PLACES = 10
 """Candidate places per move onto the target shelf: its deepest ones."""
@@ -38,27 +38,32 @@ class SearchResult:
     exhausted: bool
 
 
-def search(problem: Problem, start: SymbolicState, target: str, tolerant: bool, budget: int) -> SearchResult:
-    """A plan that gathers every can on `target`, found within `budget` expansions, or none."""
-    root = PlanBuilder(problem, start, tolerant)
+def search(problem: Problem, start: SymbolicState, targets: list[str], tolerant: bool, budget: int) -> SearchResult:
+    """A plan that gathers every can on one of `targets`, found within `budget` expansions in all, or none.
+
+    Each target shelf has its own frontier and the targets take turns: how promising a state looks
+    is not comparable between targets, and the one a plan exists for may look worse at first."""
     order = itertools.count()
-    frontier = [(priority(problem, start, target, tolerant, 0), next(order), root)]
-    seen = {_key(start)}
+    frontiers = {t: [(priority(problem, start, t, tolerant, 0), next(order), PlanBuilder(problem, start, tolerant))] for t in targets}
+    seen = {(t, _key(start)) for t in targets}
     expansions = 0
-    while frontier:
-        if expansions >= budget:
-            return SearchResult(None, expansions, exhausted=False)
-        _, _, node = heapq.heappop(frontier)
-        expansions += 1
-        finished = _finish(node, target)
-        if finished is not None:
-            return SearchResult(finished, expansions, exhausted=False)
-        for child in _children(node, target):
-            key = _key(child.state)
-            if key not in seen:
-                seen.add(key)
-                rank = priority(problem, child.state, target, tolerant, len(child.actions))
-                heapq.heappush(frontier, (rank, next(order), child))
+    while any(frontiers.values()):
+        for target, frontier in frontiers.items():
+            if not frontier:
+                continue
+            if expansions >= budget:
+                return SearchResult(None, expansions, exhausted=False)
+            _, _, node = heapq.heappop(frontier)
+            expansions += 1
+            finished = _finish(node, target)
+            if finished is not None:
+                return SearchResult(finished, expansions, exhausted=False)
+            for child in _children(node, target):
+                key = (target, _key(child.state))
+                if key not in seen:
+                    seen.add(key)
+                    rank = priority(problem, child.state, target, tolerant, len(child.actions))
+                    heapq.heappush(frontier, (rank, next(order), child))
     return SearchResult(None, expansions, exhausted=True)
 
 
@@ -112,21 +117,24 @@ def _children(node: PlanBuilder, target: str):
 
 
 def _candidate_places(problem: Problem, state: SymbolicState, shelf: str, limit: int) -> list[Spot]:
-    """The deepest places on `shelf` for the held can, with a clearance first, then touching; at most `limit`."""
+    """The `limit` deepest places on `shelf` for the held can (with a clearance, then touching), and the outermost ones.
+
+    Against the walls packing wastes least room, so the leftmost and rightmost places join the deepest."""
     can = state.held_can
     size_x, size_y = problem.can_sizes[can]
     carried = Carried(size_x, size_y, state.cans[can].y - state.arm_y)
     blocks = obstacles(problem, state, shelf)
     found: dict[tuple[float, float], Spot] = {}
     for gap in (CLEARANCE, 0.0):
-        for x, y in sorted(places(problem, blocks, carried, gap), key=lambda p: (-p[1], p[0])):
+        for x, y in places(problem, blocks, carried, gap):
             found.setdefault((round(x, 9), round(y, 9)), Spot(x, y))
-    ranked = sorted(found.values(), key=lambda spot: -spot.y)
-    # The walls are where packing wastes least room: keep the extreme columns among the deepest.
+    if not found:
+        return []
+    ranked = sorted(found.values(), key=lambda spot: (-spot.y, spot.x))
     chosen = ranked[:limit]
-    for extreme in (min(ranked, key=lambda s: (s.x, -s.y), default=None), max(ranked, key=lambda s: (s.x, s.y), default=None)):
-        if extreme is not None and extreme not in chosen and limit > 1:
-            chosen.append(extreme)
+    if limit > 1:
+        outermost = (min(ranked, key=lambda spot: (spot.x, -spot.y)), max(ranked, key=lambda spot: (spot.x, spot.y)))
+        chosen += [spot for spot in dict.fromkeys(outermost) if spot not in chosen]
     return chosen
 
 
