@@ -7,8 +7,8 @@ Part 1 executes the instance's reference plan in physics with each recorder and 
 second of wall time, milliseconds per frame, wall and CPU seconds spent rendering per second of
 video (CPU: ffmpeg's process included, the run without video taken off), and how far the new
 frames are from the old ones. Part 2 runs the main job
-(`python -m tamp_mj.run instance=N --plan P`) with each recorder and prints its time split from
-report.json. The previous recorder is reproduced below as it was: a full multisampled render of
+(`python -m tamp_mj.run instance=N --plan P`) with each recorder, each in a fresh process, and
+prints its time split from report.json. The previous recorder is reproduced below as it was: a full multisampled render of
 every frame, a new matplotlib figure per drawing, x264's default preset, PNGs at zlib's default
 level.
 """
@@ -16,12 +16,12 @@ level.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import json
 import os
 import resource
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -96,8 +96,8 @@ def keep_views(recorder, every: int) -> list[np.ndarray]:
     owner, name = (recorder.renderer, "render") if isinstance(recorder, PreviousRecorder) else (recorder.view, "render")
     render, count = getattr(owner, name), [0]
 
-    def keeping(*args):
-        image = render(*args)
+    def keeping(*args, **options):
+        image = render(*args, **options)
         if count[0] % every == 0:
             kept.append(image.copy())
         count[0] += 1
@@ -168,30 +168,34 @@ def frame_table(problem, plan, runs: int) -> None:
 
 
 def job_table(instance: str, plan: str, runs: int) -> None:
+    """The main job with each recorder, each run in a fresh process so that neither inherits the other's JAX compilation."""
     print(f"\nthe main job, python -m tamp_mj.run instance={instance} --plan {plan}; medians of {runs} runs\n")
     print("| recorder | total s | planning s | physics s | rendering s | frames | rendering ms/frame |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     results = {kind: [] for kind in RECORDERS}
     for _ in range(runs):
-        for kind, recorder in RECORDERS.items():
-            tamp_mj.render.VideoRecorder = recorder  # run.py imports it from tamp_mj.render when it renders
+        for kind in RECORDERS:
             with tempfile.TemporaryDirectory() as folder:
+                command = [sys.executable, __file__, "--as-job", kind, "--instance", instance, "--plan", plan, "--out", folder]
                 started = time.perf_counter()
-                with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-                    status = run_main([f"instance={instance}", "--plan", plan, f"out={folder}"])
+                finished = subprocess.run(command, capture_output=True, text=True)
                 total = time.perf_counter() - started
-                if status != 0:
-                    raise SystemExit(f"the main job failed with the {kind} recorder (exit {status})")
+                if finished.returncode != 0:
+                    raise SystemExit(f"the main job failed with the {kind} recorder:\n{finished.stderr[-2000:]}")
                 report = json.loads((Path(folder) / "report.json").read_text())
                 frames = imageio.get_reader(Path(folder) / "run.mp4").count_frames()
             results[kind].append((total, report["wall_seconds"], frames))
-    tamp_mj.render.VideoRecorder = VideoRecorder
     for kind, runs_of in results.items():
-        median = lambda values: statistics.median(values)  # noqa: E731
-        total = median(r[0] for r in runs_of)
-        planning, physics, rendering = (median(r[1][k] for r in runs_of) for k in ("planning", "physics", "rendering"))
+        total = statistics.median(r[0] for r in runs_of)
+        planning, physics, rendering = (statistics.median(r[1][k] for r in runs_of) for k in ("planning", "physics", "rendering"))
         frames = runs_of[0][2]
         print(f"| {kind} | {total:.1f} | {planning:.1f} | {physics:.1f} | {rendering:.1f} | {frames} | {1000 * rendering / frames:.1f} |")
+
+
+def as_job(kind: str, instance: str, plan: str, out: str) -> int:
+    """`python -m tamp_mj.run instance=... --plan ... out=...` with recorder `kind`."""
+    tamp_mj.render.VideoRecorder = RECORDERS[kind]  # run.py imports it from tamp_mj.render when it renders
+    return run_main([f"instance={instance}", "--plan", plan, f"out={out}"])
 
 
 def main() -> None:
@@ -199,11 +203,16 @@ def main() -> None:
     parser.add_argument("--instance", default="1")
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--plan", default="jaxplan", help="the planner of the main job (part 2)")
-    parser.add_argument("--job-runs", type=int, default=1)
+    parser.add_argument("--job-runs", type=int, default=1, help="runs of the main job per recorder (0: skip part 2)")
+    parser.add_argument("--as-job", choices=sorted(RECORDERS), help=argparse.SUPPRESS)
+    parser.add_argument("--out", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.as_job:
+        raise SystemExit(as_job(args.as_job, args.instance, args.plan, args.out))
     problem = load_problem(args.instance)
     frame_table(problem, reference_plan(problem), args.runs)
-    job_table(args.instance, args.plan, args.job_runs)
+    if args.job_runs:
+        job_table(args.instance, args.plan, args.job_runs)
 
 
 if __name__ == "__main__":

@@ -68,7 +68,7 @@ class VideoRecorder:
 
     def frame(self, data: mujoco.MjData) -> None:
         """Appends one video frame."""
-        self.writer.append(np.concatenate([self.view.render(data), self._drawing], axis=1))
+        self.writer.append(self._compose(data))
         self.frames += 1
 
     def end_step(self, record: StepRecord, data: mujoco.MjData) -> None:
@@ -77,13 +77,20 @@ class VideoRecorder:
             return
         verdict = "mirror agreed" if record.consistent else f"mirror disagreed on {len(record.mismatches)} fluents"
         self._drawing = self.panel.recaption(f"{self._caption} ({verdict})")
-        image = np.concatenate([self.view.render(data), self._drawing], axis=1)
-        Image.fromarray(image).save(self.key_frames / f"step_{record.step:03d}.png", compress_level=PNG_COMPRESSION)
+        image = Image.fromarray(self._compose(data))
+        image.save(self.key_frames / f"step_{record.step:03d}.png", compress_level=PNG_COMPRESSION)
 
     def close(self) -> None:
         """Finishes the video file."""
         self.writer.close()
         self.view.close()
+
+    def _compose(self, data: mujoco.MjData) -> np.ndarray:
+        """A new frame: the 3D view on the left, the drawing on the right."""
+        frame = np.empty((self.view.height, 2 * self.view.width, 3), dtype=np.uint8)
+        self.view.render(data, out=frame[:, : self.view.width])
+        frame[:, self.view.width :] = self._drawing
+        return frame
 
 
 class _Encoder:

@@ -64,18 +64,22 @@ class SceneView:
         self._rgb = np.empty((height, width, 3), dtype=np.uint8)
         self._depth = np.empty((height, width), dtype=np.float32)
 
-    def render(self, data: mujoco.MjData) -> np.ndarray:
-        """The view of `data`'s state, top row first (a new array, possibly not contiguous)."""
+    def render(self, data: mujoco.MjData, out: np.ndarray | None = None) -> np.ndarray:
+        """The view of `data`'s state, top row first, written into `out` (height x width x 3) if given, else a new array."""
         self.gl.make_current()
+        if out is None:
+            out = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        # OpenGL's rows run bottom-up.
         if not self.layered:
             self._draw(data, mujoco.MjvOption(), mujoco.mjtCatBit.mjCAT_ALL, self.multisampled, skybox=True)
-            return self._rgb[::-1].copy()  # OpenGL's rows run bottom-up
+            out[...] = self._rgb[::-1]
+            return out
         if self.background is None:
             self._draw_background(data)
         self._draw(data, self.moving, mujoco.mjtCatBit.mjCAT_ALL, self.context, skybox=False)
-        frame = self.background.copy()
-        np.copyto(frame, self._rgb, where=(self._depth < self.background_depth)[..., None])
-        return frame[::-1]  # OpenGL's rows run bottom-up
+        out[...] = self.background[::-1]
+        np.copyto(out, self._rgb[::-1], where=(self._depth < self.background_depth)[::-1, :, None])
+        return out
 
     def close(self) -> None:
         """Releases the OpenGL resources."""
