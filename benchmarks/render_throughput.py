@@ -3,10 +3,10 @@
     MUJOCO_GL=egl python benchmarks/render_throughput.py [--instance 1] [--runs 3] [--plan jaxplan]
 
 Part 1 executes the instance's reference plan in physics with each recorder and without one
-(interleaved, so that all see the same load on a shared machine) and prints medians: frames per
-second of wall time, milliseconds per frame, wall and CPU seconds spent rendering per second of
-video (CPU: ffmpeg's process included, the run without video taken off), and how far the new
-frames are from the old ones. Part 2 runs the main job
+(interleaved, so that all see the same load on a shared machine) and prints medians of what video
+adds to the run: frames per second, milliseconds per frame, wall and CPU seconds per second of
+video (the run without video taken off; CPU includes ffmpeg's process), and how far the new frames
+are from the old ones. Whatever the recorder does in threads or processes is counted. Part 2 runs the main job
 (`python -m tamp_mj.run instance=N --plan P`) with each recorder, each in a fresh process, and
 prints its time split from report.json. The previous recorder is reproduced below as it was: a full multisampled render of
 every frame, a new matplotlib figure per drawing, x264's default preset, PNGs at zlib's default
@@ -115,26 +115,20 @@ def cpu_seconds() -> float:
 
 
 def executed(problem, plan, kind: str | None) -> dict:
-    """One execution of the plan, with recorder `kind` or none: wall seconds in the recorder, CPU seconds in all."""
+    """One execution of the plan with recorder `kind` or none: its wall and CPU seconds, from making the recorder
+    (or the executor, without one) to the finished video file."""
     scene = build_scene(problem)
     with tempfile.TemporaryDirectory() as folder:
+        cpu_before, started = cpu_seconds(), time.perf_counter()
         recorder = RECORDERS[kind](scene, Path(folder) / "run.mp4", Path(folder) / "frames") if kind else None
         views = keep_views(recorder, every=30) if recorder else []
         executor = Executor(problem, scene=scene, observer=recorder)
-        cpu_before = cpu_seconds()
         executor.run(plan)
-        started = time.perf_counter()
         if recorder is not None:
             recorder.close()
-        closing = time.perf_counter() - started
+        wall = time.perf_counter() - started
         size = (Path(folder) / "run.mp4").stat().st_size if recorder else 0
-    return {
-        "frames": recorder.frames if recorder else 0,
-        "wall": executor.timing.observer + closing,
-        "cpu": cpu_seconds() - cpu_before,
-        "views": views,
-        "bytes": size,
-    }
+    return {"frames": recorder.frames if recorder else 0, "wall": wall, "cpu": cpu_seconds() - cpu_before, "views": views, "bytes": size}
 
 
 def frame_table(problem, plan, runs: int) -> None:
@@ -145,6 +139,7 @@ def frame_table(problem, plan, runs: int) -> None:
             results[kind].append(executed(problem, plan, kind))
     frames = results["current"][0]["frames"]
     seconds_of_video = frames / 30.0
+    baseline_wall = statistics.median(r["wall"] for r in results[None])
     baseline_cpu = statistics.median(r["cpu"] for r in results[None])
     print(f"instance {problem.name}: reference plan of {len(plan)} steps, {frames} frames (640x480 3D view beside a "
           f"640x480 drawing, 30 per simulated second); medians of {runs} runs\n")
@@ -153,13 +148,14 @@ def frame_table(problem, plan, runs: int) -> None:
     rows = {}
     for kind in RECORDERS:
         runs_of = results[kind]
-        wall = statistics.median(r["wall"] for r in runs_of)
+        wall = statistics.median(r["wall"] for r in runs_of) - baseline_wall
         cpu = statistics.median(r["cpu"] for r in runs_of) - baseline_cpu
         rows[kind] = (wall, cpu)
         print(f"| {kind} | {frames / wall:.1f} | {1000 * wall / frames:.1f} | {wall / seconds_of_video:.3f} | "
               f"{cpu / seconds_of_video:.3f} | {runs_of[0]['bytes'] / 1e6:.2f} |")
     print(f"\nspeed-up per rendered second: x{rows['previous'][0] / rows['current'][0]:.2f} in wall time, "
-          f"x{rows['previous'][1] / rows['current'][1]:.2f} in CPU time (a run without video taken off)")
+          f"x{rows['previous'][1] / rows['current'][1]:.2f} in CPU time (each: the same run without video taken off; "
+          f"that run took {baseline_wall:.2f} s, {baseline_cpu:.2f} s of CPU)")
     old, new = results["previous"][0]["views"], results["current"][0]["views"]
     differences = [np.abs(a.astype(int) - b.astype(int)) for a, b in zip(old, new)]
     print(f"3D views compared at {len(differences)} frames (every 30th): mean absolute difference "

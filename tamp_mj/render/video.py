@@ -17,9 +17,10 @@ from tamp_mj.render.view import SceneView
 from tamp_mj.scene import Scene
 from tamp_mj.symbolic_state import SymbolicState
 
-ENCODER_OPTIONS = ("-preset", "ultrafast")
-"""x264's fastest preset: a third of the default's CPU time per frame, at a slightly higher PSNR and a
-larger file (benchmarks/render_throughput.py); x264 runs in ffmpeg's own process, beside the renderer."""
+ENCODER_OPTIONS = ("-preset", "ultrafast", "-threads", "1")
+"""x264's fastest preset, one thread: a third of the default's CPU time per frame at a slightly higher
+PSNR (40.2 dB against 39.5 dB on instance 1's frames) and a file three times larger. It runs in
+ffmpeg's own process, beside the renderer, and one thread keeps up with it."""
 
 QUEUED_FRAMES = 8
 """Frames that may wait for the encoder while the next ones render (2 MB each at 1280 x 480)."""
@@ -77,8 +78,7 @@ class VideoRecorder:
             return
         verdict = "mirror agreed" if record.consistent else f"mirror disagreed on {len(record.mismatches)} fluents"
         self._drawing = self.panel.recaption(f"{self._caption} ({verdict})")
-        image = Image.fromarray(self._compose(data))
-        image.save(self.key_frames / f"step_{record.step:03d}.png", compress_level=PNG_COMPRESSION)
+        self.writer.save(self._compose(data), self.key_frames / f"step_{record.step:03d}.png")
 
     def close(self) -> None:
         """Finishes the video file."""
@@ -94,36 +94,47 @@ class VideoRecorder:
 
 
 class _Encoder:
-    """Feeds frames to a video writer from a thread of its own, so that piping a frame to ffmpeg overlaps rendering the next.
+    """Feeds frames to a video writer, and writes key frames, from a thread of its own: piping a frame to ffmpeg
+    and compressing a PNG overlap rendering the next frame.
 
     Frames keep their order; an error in the thread surfaces at the next frame or at close."""
 
     def __init__(self, writer) -> None:
         self.writer = writer
-        self.frames: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
+        self.jobs: queue.Queue = queue.Queue(maxsize=QUEUED_FRAMES)
         self.error: BaseException | None = None
         self.thread = threading.Thread(target=self._run, name="video encoder", daemon=True)
         self.thread.start()
 
     def append(self, frame: np.ndarray) -> None:
-        """Queues one frame (waits while the queue is full)."""
+        """Queues one video frame (waits while the queue is full)."""
         self._raise()
-        self.frames.put(frame)
+        self.jobs.put((frame, None))
+
+    def save(self, image: np.ndarray, path: Path) -> None:
+        """Queues one key frame, to be written as a PNG at `path`."""
+        self._raise()
+        self.jobs.put((image, path))
 
     def close(self) -> None:
-        """Writes the frames still queued and finishes the file."""
-        self.frames.put(None)
+        """Writes what is still queued and finishes the video file."""
+        self.jobs.put(None)
         self.thread.join()
         self.writer.close()
         self._raise()
 
     def _run(self) -> None:
-        while (frame := self.frames.get()) is not None:
-            if self.error is None:
-                try:
-                    self.writer.append_data(frame)
-                except BaseException as error:  # handed to the main thread, which raises it
-                    self.error = error
+        while (job := self.jobs.get()) is not None:
+            if self.error is not None:
+                continue
+            image, path = job
+            try:
+                if path is None:
+                    self.writer.append_data(image)
+                else:
+                    Image.fromarray(image).save(path, compress_level=PNG_COMPRESSION)
+            except BaseException as error:  # handed to the main thread, which raises it
+                self.error = error
 
     def _raise(self) -> None:
         if self.error is not None:

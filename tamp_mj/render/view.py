@@ -21,6 +21,9 @@ import numpy as np
 # The geom group that holds the static geoms in the view's own copy of the model; hidden by default.
 STATIC_GROUP = 5
 
+PIXEL = np.dtype("V3")
+"""An RGB pixel as one element: a masked copy of whole pixels is several times cheaper than of their bytes."""
+
 VISIBLE_GROUPS = mujoco.MjvOption().geomgroup.copy()
 """The geom groups a default view shows (0 to 2: Menagerie's visual geoms, not the collision class)."""
 
@@ -78,7 +81,8 @@ class SceneView:
             self._draw_background(data)
         self._draw(data, self.moving, mujoco.mjtCatBit.mjCAT_ALL, self.context, skybox=False)
         out[...] = self.background[::-1]
-        np.copyto(out, self._rgb[::-1], where=(self._depth < self.background_depth)[::-1, :, None])
+        nearer = (self._depth < self.background_depth)[::-1]
+        np.copyto(_pixels(out), _pixels(self._rgb[::-1]), where=nearer)
         return out
 
     def close(self) -> None:
@@ -104,6 +108,11 @@ class SceneView:
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, context)
         mujoco.mjr_render(self.viewport, self.scene, context)
         mujoco.mjr_readPixels(self._rgb, self._depth, self.viewport, context)
+
+
+def _pixels(image: np.ndarray) -> np.ndarray:
+    """An RGB image (rows of contiguous pixels) as a height x width array of PIXEL, sharing its memory."""
+    return image.view(PIXEL)[..., 0]
 
 
 def _static_geoms(model: mujoco.MjModel) -> np.ndarray:

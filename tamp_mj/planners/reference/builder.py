@@ -126,7 +126,10 @@ class PlanBuilder:
         for candidate in _rounding_variants(spot):
             trial = self.copy()
             try:
-                trial.put_ahead(candidate.y) if on_the_shelf else trial.put_at(candidate)
+                if on_the_shelf:
+                    trial.put_ahead(candidate.y)
+                else:
+                    trial.put_at(candidate)
             except PlanningError:
                 continue
             self.state, self.actions = trial.state, trial.actions
