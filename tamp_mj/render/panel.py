@@ -37,7 +37,7 @@ class StatePanel:
             ax.set_xticks([])
             ax.set_yticks([])
         self.caption = self.figure.suptitle("", fontsize=8)
-        self._shelves = None
+        self._without_caption = None
 
     def draw(self, state: SymbolicState, caption: str) -> np.ndarray:
         """The drawing of `state` captioned `caption`, as an RGB image."""
@@ -56,13 +56,13 @@ class StatePanel:
         # Everything but the caption, kept, so that a new caption redraws only itself.
         self.caption.set_visible(False)
         self.canvas.draw()
-        self._shelves = self.canvas.copy_from_bbox(self.figure.bbox)
+        self._without_caption = self.canvas.copy_from_bbox(self.figure.bbox)
         self.caption.set_visible(True)
         return self.recaption(caption)
 
     def recaption(self, caption: str) -> np.ndarray:
         """The last drawing with a new caption."""
-        self.canvas.restore_region(self._shelves)
+        self.canvas.restore_region(self._without_caption)
         self.caption.set_text(caption)
         self.figure.draw_artist(self.caption)
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()

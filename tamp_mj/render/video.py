@@ -26,8 +26,8 @@ QUEUED_FRAMES = 8
 """Frames that may wait for the encoder while the next ones render (2 MB each at 1280 x 480)."""
 
 PNG_COMPRESSION = 1
-"""zlib level of the key frames: level 1 writes several times faster than the default for a file
-about a third larger; PNG stays lossless."""
+"""zlib level of the key frames: level 1 takes half the CPU time of imageio's default for a file a
+third larger (16 ms and 149 KB against 31 ms and 111 KB for a 1280 x 480 key frame); lossless either way."""
 
 
 class VideoRecorder:

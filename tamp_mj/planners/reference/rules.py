@@ -30,10 +30,10 @@ def apply(problem: Problem, state: SymbolicState, action: Action) -> SymbolicSta
     return _move(problem, state, float(action.get("move_x", 0.0)), float(action.get("move_y", 0.0)))
 
 
-def _on_working_shelf(state: SymbolicState, problem: Problem, exclude: str | None = None):
-    """(x, y, size_x, size_y) of every can on the working shelf, but `exclude`."""
+def _on_working_shelf(problem: Problem, state: SymbolicState):
+    """(x, y, size_x, size_y) of every can on the working shelf."""
     for can, place in state.cans.items():
-        if place.shelf == state.working_shelf and can != exclude:
+        if place.shelf == state.working_shelf:
             size_x, size_y = problem.can_sizes[can]
             yield place.x, place.y, size_x, size_y
 
@@ -42,7 +42,7 @@ def _move(problem: Problem, state: SymbolicState, dx: float, dy: float) -> Symbo
     bounds, width = problem.bounds, problem.arm_width
     xa, ya = state.arm_x, state.arm_y
     held = state.held_can
-    others = list(_on_working_shelf(state, problem))
+    others = list(_on_working_shelf(problem, state))
     break_x = (xa + dx < bounds.x0) or (xa + dx + width > bounds.x1)
     if held is not None:
         hx, hy = state.cans[held].x, state.cans[held].y
@@ -92,7 +92,7 @@ def _extend(problem: Problem, state: SymbolicState) -> SymbolicState:
         hw, hh = problem.can_sizes[held]
         if place.y + (bounds.y0 - state.arm_y) + hh > bounds.y1:
             raise NotApplied("break-extension: the held can would stick out of the shelf's back")
-        for ox, oy, ow, oh in _on_working_shelf(state, problem):
+        for ox, oy, ow, oh in _on_working_shelf(problem, state):
             if place.x < ox + ow and ox < place.x + hw and oy < place.y + (bounds.y0 - state.arm_y) + hh:
                 raise NotApplied("break-extension: the held can would hit a can")
         cans = {**cans, held: CanState(None, place.x, place.y + (bounds.y0 - state.arm_y))}
@@ -106,7 +106,7 @@ def _retract(problem: Problem, state: SymbolicState) -> SymbolicState:
     if held is not None:
         place = cans[held]
         hw, hh = problem.can_sizes[held]
-        for ox, oy, ow, oh in _on_working_shelf(state, problem):
+        for ox, oy, ow, oh in _on_working_shelf(problem, state):
             if place.x < ox + ow and ox < place.x + hw and oy < place.y + hh:
                 raise NotApplied("break-retraction: a can stands between the held can and the front edge")
         cans = {**cans, held: CanState(None, place.x, place.y + (problem.safe_y - state.arm_y))}
