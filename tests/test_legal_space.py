@@ -13,7 +13,6 @@ from layouts import write_instance
 from realisation import assert_realised
 from tamp_mj import InstanceError, load_problem
 from tamp_mj import actions as A
-from tamp_mj.errors import PlanningError
 from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.limits import MIN_CAN_SIDE
 from tamp_mj.planners.reference import reference_plan
@@ -123,8 +122,4 @@ SEEDS_PER_REGION = 5
 @pytest.mark.parametrize("region, seed", [(region, seed) for region in SPACE for seed in range(SEEDS_PER_REGION)])
 def test_the_reference_plan_of_an_instance_drawn_from_the_legal_space_is_realised_in_physics(region, seed, tmp_path):
     problem = load_problem(generate_instance(seed, tmp_path / "drawn.rddl", SPACE[region]))
-    try:
-        plan = reference_plan(problem)
-    except PlanningError as error:
-        pytest.xfail(f"the reference planner cannot plan this instance yet (issue 7): {error}")
-    assert_realised(problem, plan)
+    assert_realised(problem, reference_plan(problem))
