@@ -11,7 +11,11 @@ RDDL_DIR = Path(__file__).resolve().parent.parent / "rddl"
 DOMAINS: dict[str, Path] = {
     "deterministic": RDDL_DIR / "domain.rddl",
     "stochastic": RDDL_DIR / "domain_stochastic.rddl",
+    "concurrent": RDDL_DIR / "domain_concurrent.rddl",
+    "concurrent-stochastic": RDDL_DIR / "domain_concurrent_stochastic.rddl",
 }
+"""Domain names: one primitive per step (deterministic, stochastic) or concurrent steps (tamp_mj.pipeline)."""
+
 
 INSTANCE_NUMBERS = (0, 1, 2, 3)
 
@@ -20,7 +24,7 @@ TEST_INSTANCE = RDDL_DIR / "test_instance.rddl"
 
 
 def domain_path(domain: str | Path) -> Path:
-    """The domain file for a domain name ('deterministic', 'stochastic') or a path."""
+    """The domain file for a domain name (a key of DOMAINS) or a path."""
     if str(domain) in DOMAINS:
         return DOMAINS[str(domain)]
     path = Path(domain)
