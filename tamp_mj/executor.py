@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Protocol, Sequence
 
 import mujoco
@@ -22,6 +22,7 @@ from tamp_mj.abstraction import (
 )
 from tamp_mj.actions import Action, boolean_parts, describe, split
 from tamp_mj.errors import PhysicsError
+from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.problem import Problem
 from tamp_mj.scene import Scene, build_scene
 from tamp_mj.simulator import Simulator, Transition
@@ -62,9 +63,12 @@ class Mismatch:
     fluent: str
     predicted: bool | float
     physical: bool | float
+    part: str = ""
+    """The part of a concurrent step after which they disagreed ('' = after the whole step)."""
 
     def __str__(self) -> str:
-        return f"step {self.step}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}"
+        where = f"step {self.step}" + (f" after {self.part}" if self.part else "")
+        return f"{where}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}"
 
 
 @dataclass(frozen=True)
@@ -123,6 +127,7 @@ class Executor:
         self.model = self.scene.model
         self.data = self.scene.make_data()
         self.simulator = Simulator(problem, seed=seed)
+        self.concurrent = is_concurrent(problem)
         self.observer = observer
         self.targets = arm_targets(self.scene.layout, problem.initial)
         self.records: list[StepRecord] = []
@@ -154,7 +159,10 @@ class Executor:
             self._observe(self.observer.begin_step, index, self._action, transition.state)
         sim_start = self.data.time
         self._settled = True
-        outcome = self._enact(action, before, transition)
+        if self.concurrent:
+            outcome, part_mismatches = self._enact_parts(index, action, before, transition)
+        else:
+            outcome, part_mismatches = self._enact(action, before, transition), ()
         predicted = fluent_values(self.problem, transition.state)
         physical = read_fluents(self.scene, self.data)
         record = StepRecord(
@@ -163,7 +171,7 @@ class Executor:
             outcome=outcome,
             predicted=predicted,
             physical=physical,
-            mismatches=compare(index, predicted, physical),
+            mismatches=part_mismatches + compare(index, predicted, physical),
             settled=self._settled,
             sim_seconds=self.data.time - sim_start,
             goal_reached=transition.goal_reached,
@@ -196,6 +204,22 @@ class Executor:
         return state
 
     # -- enacting a predicted outcome -------------------------------------------------------
+
+    def _enact_parts(self, index: int, action: Action, before: SymbolicState, transition: Transition) -> tuple[str, tuple[Mismatch, ...]]:
+        """A concurrent step as its parts in pipeline order, physics checked after each part but the last.
+
+        The step's own check covers the last part."""
+        parts = predicted_parts(self.problem, before, action, transition)
+        if not parts:
+            return self._enact(action, before, transition), ()
+        outcomes, mismatches = [], []
+        for i, part in enumerate(parts):
+            name = describe(part.action)
+            outcomes.append(f"{name}: {self._enact(part.action, part.before, part.transition)}")
+            if i < len(parts) - 1:
+                found = compare(index, fluent_values(self.problem, part.transition.state), read_fluents(self.scene, self.data))
+                mismatches += [replace(m, part=name) for m in found]
+        return "; ".join(outcomes), tuple(mismatches)
 
     def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:
         after, layout = transition.state, self.scene.layout

@@ -26,24 +26,53 @@ BEST_DOMAINS = {"scaled": ("deterministic",), "full": ("deterministic", "stochas
 # The weight sweep on instance 2 (the paper's easiest): epochs, batch, seeds.
 WEIGHT_SWEEP = {"scaled": (100, 32, (0, 1, 2)), "full": (1000, 128, (0, 1, 2, 3, 4))}
 
+FAMILIES = {"sequential": ("deterministic", "stochastic"), "concurrent": ("concurrent", "concurrent-stochastic")}
+"""The domain families run side by side: one primitive per step, and concurrent steps (tamp_mj.pipeline)."""
 
-def paper_grid(scale: str) -> list[dict[str, Any]]:
-    """Vanilla JaxPlan over weight x learning rate x epochs x instance, both domains."""
+# The side-by-side runs on a 2-core CPU: the grid at the paper's best learning rate only (the paper
+# found the learning rate of little effect), every weight, instance and domain of the family, seed
+# 0; plus seeds 1 and 2 of the instance-2 weight sweep and of the best configuration.
+SIDE_BY_SIDE_LR = (BEST["lr"],)
+SIDE_BY_SIDE_SEEDS = (1, 2)
+
+
+def paper_grid(scale: str, family: str = "sequential") -> list[dict[str, Any]]:
+    """Vanilla JaxPlan over weight x learning rate x epochs x instance, on both domains of a family."""
     epochs, batch, det_seeds, sto_seeds, *_ = SCALES[scale]
+    deterministic, stochastic = FAMILIES[family]
     specs = []
-    for domain, seeds in (("deterministic", det_seeds), ("stochastic", sto_seeds)):
+    for domain, seeds in ((deterministic, det_seeds), (stochastic, sto_seeds)):
         for instance, lr, weight, epoch, seed in itertools.product(INSTANCES, LEARNING_RATES, WEIGHTS, epochs, seeds):
             specs.append(_paper(instance, domain, weight, lr, epoch, batch, seed))
     return specs
 
 
-def best_config(scale: str, extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+def best_config(scale: str, extra: dict[str, Any] | None = None, family: str = "sequential") -> list[dict[str, Any]]:
     """Vanilla JaxPlan with the paper's best configuration (plus `extra` options), seed-major so a cut sweep stays balanced."""
     epochs, seeds = SCALES[scale][4], SCALES[scale][5]
+    domains = [FAMILIES[family][FAMILIES["sequential"].index(d)] for d in BEST_DOMAINS[scale]]
     return [
         {**_paper(instance, domain, BEST["weight"], BEST["lr"], epochs, BEST["batch"], seed), **(extra or {})}
-        for domain in BEST_DOMAINS[scale] for seed in seeds for instance in INSTANCES
+        for domain in domains for seed in seeds for instance in INSTANCES
     ]
+
+
+def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
+    """One family's share of the side-by-side comparison: grid (Fig. 7), instance-2 weight sweep, best configuration (Fig. 8).
+
+    At the full scale these are the paper's grid and the full sweeps; scaled down, the grid keeps
+    every weight, instance and domain at the best learning rate, and the extra seeds run at its budget."""
+    deterministic = FAMILIES[family][0]
+    if scale == "full":
+        epochs, batch, seeds = WEIGHT_SWEEP[scale]
+        sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
+        return paper_grid(scale, family) + sweep + best_config(scale, family=family)
+    (epochs,), batch, grid_seeds, _, *_ = SCALES[scale]
+    grid = [spec for spec in paper_grid(scale, family) if spec["lr"] in SIDE_BY_SIDE_LR]
+    seeds = SIDE_BY_SIDE_SEEDS
+    sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
+    best = [_paper(i, deterministic, BEST["weight"], BEST["lr"], epochs, batch, s) for s in seeds for i in INSTANCES if i != 2]
+    return grid + sweep + best
 
 
 def best_config_one_boolean(scale: str) -> list[dict[str, Any]]:

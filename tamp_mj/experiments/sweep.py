@@ -25,11 +25,20 @@ def _guarded(job: tuple[RunFunction, dict[str, Any]]) -> dict[str, Any]:
     return {"spec": spec, "result": result, "wall_seconds": time.perf_counter() - start}
 
 
-def run_sweep(run: RunFunction, specs: Iterable[Mapping[str, Any]], path: Path, processes: int = 2) -> int:
-    """Runs the specs not yet in `path` (in `processes` workers; 1 runs inline) and returns how many ran."""
+def run_sweep(
+    run: RunFunction, specs: Iterable[Mapping[str, Any]], path: Path, processes: int = 2,
+    backend: str = "pool", address: str | None = None,
+) -> int:
+    """Runs the specs not yet in `path` (in `processes` workers; 1 runs inline) and returns how many ran.
+
+    backend 'ray' runs them as Ray tasks instead (on the cluster at `address`, else a local Ray)."""
     todo = pending(specs, path)
     if not todo:
         return 0
+    if backend == "ray":
+        from tamp_mj.experiments.ray_backend import run_on_ray
+
+        return run_on_ray(run, todo, path, processes, address)
     jobs = [(run, spec) for spec in todo]
     bar = tqdm(total=len(jobs), desc=path.stem, file=sys.stderr)
     if processes <= 1:

@@ -31,12 +31,32 @@ def _summary(info: Mapping[str, Any]) -> dict[str, Any]:
     return record
 
 
-def plan_once(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """Plans once from the initial state with spec['planner'] and the spec's settings, then judges the plan."""
+def _plan(spec: Mapping[str, Any]):
     from tamp_mj.planners import get_planner
 
     problem = problem_for(int(spec["instance"]), str(spec["domain"]))
     options = {k: v for k, v in spec.items() if k not in ("planner", "instance", "domain", "seed")}
     options["progress"] = False
-    result = get_planner(str(spec["planner"]))(problem, None, int(spec["seed"]), options)
+    return problem, get_planner(str(spec["planner"]))(problem, None, int(spec["seed"]), options)
+
+
+def plan_once(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """Plans once from the initial state with spec['planner'] and the spec's settings, then judges the plan."""
+    _, result = _plan(spec)
     return _summary(result.info)
+
+
+def plan_and_execute(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """plan_once, and a plan that reaches the goal is executed in physics too: does it, every step consistent?"""
+    from tamp_mj.executor import Executor
+
+    problem, result = _plan(spec)
+    record = _summary(result.info)
+    if result.info["success"]:
+        records = Executor(problem, seed=int(spec["seed"])).run(result.actions)
+        record["physics"] = {
+            "goal_reached": bool(records and records[-1].goal_reached),
+            "steps": len(records),
+            "consistent_steps": sum(r.consistent for r in records),
+        }
+    return record
