@@ -5,8 +5,12 @@ from __future__ import annotations
 import statistics
 from pathlib import Path
 
+from tamp_mj.experiments import claims as C
 from tamp_mj.experiments import figures as F
+from tamp_mj.experiments.grids import BEST, FAMILIES
 from tamp_mj.experiments.records import read_records
+
+FAMILY_OF = {domain: family for family, domains in FAMILIES.items() for domain in domains}
 
 
 def _paper_label(spec) -> str:
@@ -50,6 +54,42 @@ def _instance_section(records, label, png: Path, title: str, heading: str, alt: 
     return [f"## {heading}\n", F.markdown_instance_table(table, steps), f"\n![{alt}]({png.name})\n"]
 
 
+def _family(record) -> str:
+    return f"{FAMILY_OF[record['spec']['domain']]} domain"
+
+
+def _side_by_side(out: Path, scale: str) -> list[str]:
+    """Fig. 7, the instance-2 weight sweep and Fig. 8 from both domain families, and the paper's findings beside them."""
+    by_family = {family: read_records(out / f"{family}_{scale}.jsonl") for family in FAMILIES}
+    runs = [r for records in by_family.values() for r in records]
+    if not runs:
+        return []
+    sections = ["## Sequential and concurrent domains side by side (vanilla JaxPlan)\n",
+                C.markdown_table({f: C.findings(records, f) for f, records in by_family.items() if records}), ""]
+    checked = C.physics_check(by_family["concurrent"])
+    if checked:
+        sections.append(f"Goal-reaching plans of the concurrent domain executed in physics: {checked[0]} of "
+                        f"{checked[1]} reached the goal there with every step consistent.\n")
+    grid = [r for r in runs if r["spec"]["seed"] == 0]
+    table = F.plan_length_per_weight(grid)
+    F.plot_weight(table, out / f"fig7_side_by_side_{scale}.png", "Weight vs plan length, both domain families (paper Fig. 7)")
+    sections += ["### Mean plan length per weight, every instance, seed 0 (paper Fig. 7; 200 = goal not reached)\n",
+                 F.markdown_weight_table(table), f"\n![Fig. 7 side by side](fig7_side_by_side_{scale}.png)\n"]
+    deterministic = {FAMILIES[f][0] for f in FAMILIES}
+    sweep = [r for r in runs if r["spec"]["domain"] in deterministic and int(r["spec"]["instance"]) == 2]
+    table = F.plan_length_per_weight(sweep, _family)
+    F.plot_weight(table, out / f"weights_instance2_side_by_side_{scale}.png", "Instance 2: weight vs plan length")
+    sections += ["### Weight sweep on instance 2, every seed (lr 0.1; 200 = goal not reached)\n",
+                 F.markdown_weight_table(table), f"\n![weights side by side](weights_instance2_side_by_side_{scale}.png)\n"]
+    best = [r for r in runs if r["spec"]["domain"] in deterministic
+            and float(r["spec"]["weight"]) == BEST["weight"] and float(r["spec"]["lr"]) == BEST["lr"]]
+    sections += _instance_section(
+        best, _family, out / f"fig8_side_by_side_{scale}.png", "Best configuration: success per instance (paper Fig. 8)",
+        "Best configuration (weight 1, lr 0.1), every seed: success per instance (paper Fig. 8)", "Fig. 8 side by side",
+    )
+    return sections
+
+
 def write_report(out: Path, scale: str) -> Path:
     """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path."""
     grid = read_records(out / f"paper_{scale}.jsonl")
@@ -57,7 +97,7 @@ def write_report(out: Path, scale: str) -> Path:
     weights = read_records(out / f"weights_{scale}.jsonl")
     ours = read_records(out / f"ours_{scale}.jsonl")
     episodes = read_records(out / f"episodes_{scale}.jsonl")
-    sections = [f"# JaxPlan results ({scale} grid)\n"]
+    sections = [f"# JaxPlan results ({scale} grid)\n"] + _side_by_side(out, scale)
     if grid:
         table = F.plan_length_per_weight(grid)
         F.plot_weight(table, out / f"fig7_weight_{scale}.png")

@@ -1,0 +1,46 @@
+"""The side-by-side page: the paper's findings beside what each domain family's runs give, and the figures."""
+
+from __future__ import annotations
+
+import json
+
+from tamp_mj.experiments.claims import findings, physics_check
+from tamp_mj.experiments.report import write_report
+
+
+def run(domain, instance, weight, success, seed=0, steps=12, physics=None):
+    spec = {"planner": "jaxplan-paper", "instance": instance, "domain": domain, "weight": weight, "lr": 0.1, "seed": seed}
+    result = {"success": success, "steps": steps if success else 200}
+    if physics is not None:
+        result["physics"] = physics
+    return {"spec": spec, "result": result}
+
+
+CONSISTENT = {"goal_reached": True, "steps": 12, "consistent_steps": 12}
+CONCURRENT = [
+    run("concurrent", 2, 1.0, True, physics=CONSISTENT), run("concurrent", 2, 1.0, True, seed=1, physics=CONSISTENT),
+    run("concurrent", 0, 1.0, True, physics={"goal_reached": True, "steps": 12, "consistent_steps": 11}),
+    run("concurrent", 0, 1.0, False, seed=1), run("concurrent", 3, 1.0, False), run("concurrent", 2, 0.1, False), run("concurrent-stochastic", 2, 1.0, False),
+]
+SEQUENTIAL = [run("deterministic", i, w, False) for i in (0, 2, 3) for w in (0.1, 1.0)] + [run("stochastic", 2, 1.0, False)]
+
+
+def test_the_findings_name_the_verdict_and_the_counts():
+    found = findings(CONCURRENT, "concurrent")
+    assert found["weight"].startswith("yes")
+    assert found["instance 2"].startswith("yes") and "2: 2/2" in found["instance 2"]
+    assert found["instance 3"] == "yes (0/1 runs on instance 3)"
+    assert found["stochastic"] == "yes (0/1 stochastic runs, open loop)"
+    assert findings(SEQUENTIAL, "sequential")["weight"].startswith("tied")
+    assert physics_check(CONCURRENT) == (2, 3)
+
+
+def test_the_report_puts_both_families_side_by_side(tmp_path):
+    for name, records in (("sequential", SEQUENTIAL), ("concurrent", CONCURRENT)):
+        (tmp_path / f"{name}_scaled.jsonl").write_text("\n".join(json.dumps(r) for r in records) + "\n")
+    text = write_report(tmp_path, "scaled").read_text()
+    assert "| the paper found | sequential domain here | concurrent domain here |" in text
+    assert "2 of 3 reached the goal there with every step consistent" in text
+    for figure in ("fig7_side_by_side", "weights_instance2_side_by_side", "fig8_side_by_side"):
+        assert (tmp_path / f"{figure}_scaled.png").stat().st_size > 0
+    assert "| concurrent domain | 1/2, 12.0 steps | - | 2/2, 12.0 steps | 0/1 |" in text
