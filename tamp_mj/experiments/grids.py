@@ -72,7 +72,8 @@ def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
     seeds = SIDE_BY_SIDE_SEEDS
     sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
     best = [_paper(i, deterministic, BEST["weight"], BEST["lr"], epochs, batch, s) for s in seeds for i in INSTANCES if i != 2]
-    return grid + sweep + best
+    # Runs that share a compiled planner (domain and instance) next to each other.
+    return sorted(grid + sweep + best, key=lambda spec: (spec["domain"], spec["instance"]))
 
 
 def best_config_one_boolean(scale: str) -> list[dict[str, Any]]:
