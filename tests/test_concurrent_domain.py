@@ -160,3 +160,18 @@ def test_the_stochastic_concurrent_domain_differs_only_in_its_noisy_rules():
     allowed = ("MOVE_VARIANCE", "PICK_UP_DECAY", "pick-up-probability", "pick-up-success(?c) =", "dx =", "dy =",
                "1.0 - PICK_UP_DECAY")
     assert code and all(any(word in line for word in allowed) for line in code), code
+
+
+@pytest.mark.parametrize("name", sorted(DOMAINS))
+def test_each_planning_variant_is_its_domain_plus_the_surrogate_reward(name):
+    domain = DOMAINS[name]
+    planning = domain.with_name(f"planning_{domain.name}")
+    changed = [
+        line[1:].strip()
+        for line in difflib.unified_diff(domain.read_text().splitlines(), planning.read_text().splitlines(), lineterm="", n=0)
+        if line[:1] in "+-" and not line.startswith(("+++", "---"))
+    ]
+    code = [line for line in changed if line and not line.startswith("//")]
+    allowed = ("PROGRESS_WEIGHT", "reward =", "+ (sum_{", "then 1.0 else 0.0")
+    assert code and all(any(word in line for word in allowed) for line in code), code
+    load_problem(0, planning)
