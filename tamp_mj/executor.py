@@ -63,12 +63,12 @@ class Mismatch:
     fluent: str
     predicted: bool | float
     physical: bool | float
-    part: str = ""
-    """The part of a concurrent step after which they disagreed ('' = after the whole step)."""
+    when: str = "after the step"
+    """When physics was read: 'after the step', or 'before replanning' (found by resync)."""
 
     def __str__(self) -> str:
-        where = f"step {self.step}" + (f" after {self.part}" if self.part else "")
-        return f"{where}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}"
+        late = "" if self.when == "after the step" else f" ({self.when})"
+        return f"step {self.step}: {self.fluent}: predicted {_show(self.predicted)}, physics {_show(self.physical)}{late}"
 
 
 @dataclass(frozen=True)
@@ -218,7 +218,7 @@ class Executor:
             outcomes.append(f"{name}: {self._enact(part.action, part.before, part.transition)}")
             if i < len(parts) - 1:
                 found = compare(index, fluent_values(self.problem, part.transition.state), read_fluents(self.scene, self.data))
-                mismatches += [replace(m, part=name) for m in found]
+                mismatches += [replace(m, when=f"after {name}") for m in found]
         return "; ".join(outcomes), tuple(mismatches)
 
     def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:

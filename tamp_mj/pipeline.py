@@ -14,7 +14,7 @@ import numpy as np
 
 from tamp_mj.actions import Action, split
 from tamp_mj.problem import Problem
-from tamp_mj.simulator import Transition
+from tamp_mj.simulator import CONCURRENT_MARKER, Transition
 from tamp_mj.symbolic_state import CanState, SymbolicState
 
 PIPELINE = ("retract-off-shelf", "change-shelf", "move_x", "extend-to-shelf", "move_y", "put-down", "pick-up")
@@ -29,10 +29,6 @@ _APPLIED = {
     "pick-up": "pick-up-conditions",
 }
 
-_MARKER = "y_arm_retracted"
-"""An intermediate fluent only a concurrent domain has."""
-
-
 @dataclass(frozen=True)
 class Part:
     """One primitive of a concurrent step: the state it starts from, and what the domain predicts it does."""
@@ -44,7 +40,7 @@ class Part:
 
 def is_concurrent(problem: Problem) -> bool:
     """Whether the problem's domain applies several actions per step as a pipeline."""
-    return _MARKER in problem.model.interm_fluents
+    return CONCURRENT_MARKER in problem.model.interm_fluents
 
 
 def parts(action: Mapping[str, bool | float]) -> list[Action]:
@@ -71,7 +67,7 @@ def predicted_parts(problem: Problem, before: SymbolicState, action: Mapping[str
     for i, part in enumerate(todo):
         (name,) = part
         lifted, objects = split(name)
-        applied = _applied(problem, lifted, objects, fluents)
+        applied = _applied(problem.model, lifted, objects, fluents)
         # Of the parts of one kind at most one applies; the others leave the state as it was.
         reached = after_kind[lifted] if applied else state
         last = i == len(todo) - 1
@@ -87,11 +83,22 @@ def predicted_parts(problem: Problem, before: SymbolicState, action: Mapping[str
     return result
 
 
-def _applied(problem: Problem, lifted: str, objects: list[str], fluents: Mapping[str, np.ndarray]) -> bool:
+def unapplied_parts(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model) -> list[str]:
+    """The parts of a concurrent step that did not apply (their conditions failed, or the move was blocked)."""
+    failed = []
+    for part in parts(action):
+        (name,) = part
+        lifted, objects = split(name)
+        if not _applied(model, lifted, objects, fluents):
+            failed.append(_APPLIED.get(lifted, f"break_{lifted[-1]}") + (f"({', '.join(objects)})" if objects else ""))
+    return failed
+
+
+def _applied(model, lifted: str, objects: list[str], fluents: Mapping[str, np.ndarray]) -> bool:
     if lifted in _APPLIED:
         value = np.asarray(fluents[_APPLIED[lifted]])
         if objects:
-            value = value[tuple(problem.model.object_indices(objects))]
+            value = value[tuple(model.object_indices(objects))]
         return bool(value)
     # A move applied unless the domain blocked it.
     return not bool(fluents[f"break_{lifted[-1]}"])

@@ -14,6 +14,9 @@ from tamp_mj.errors import PreconditionError
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
+CONCURRENT_MARKER = "y_arm_retracted"
+"""An intermediate fluent only the concurrent domains (tamp_mj.pipeline) have."""
+
 
 @dataclass(frozen=True)
 class Transition:
@@ -80,6 +83,12 @@ class Simulator:
 
 def _applied(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model) -> bool | str:
     """True if the step took effect, else the reason it did not, naming the domain's fluent."""
+    if CONCURRENT_MARKER in fluents:
+        # A concurrent step: each of its parts must have applied.
+        from tamp_mj.pipeline import unapplied_parts
+
+        failed = unapplied_parts(action, fluents, model)
+        return f"{', '.join(failed)} false in this concurrent step" if failed else True
     booleans = boolean_parts(action)
     if len(booleans) > 1:
         return f"{len(booleans)} boolean actions at once ({', '.join(booleans)}): the domain makes that a no-op"

@@ -175,3 +175,11 @@ def test_each_planning_variant_is_its_domain_plus_the_surrogate_reward(name):
     allowed = ("PROGRESS_WEIGHT", "reward =", "+ (sum_{", "then 1.0 else 0.0")
     assert code and all(any(word in line for word in allowed) for line in code), code
     load_problem(0, planning)
+
+
+def test_a_strict_concurrent_step_names_the_parts_that_did_not_apply(concurrent2):
+    step = {**A.extend(), **A.move(dy=1.0), **A.pick_up("c0")}  # c0 is at x = 2, the arm at x = 0
+    with pytest.raises(PreconditionError, match=r"pick-up-conditions\(c0\) false in this concurrent step"):
+        concurrent2.step(step, strict=True)
+    assert concurrent2.state == concurrent2.problem.initial
+    assert concurrent2.step({**step, **A.move(dx=2.0)}, strict=True).state.held_can == "c0"
