@@ -47,12 +47,17 @@ def plan_once(spec: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def plan_and_execute(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """plan_once, and a plan that reaches the goal is executed in physics too: does it, every step consistent?"""
+    """plan_once; a goal-reaching plan of the paper's best configuration is executed in physics too.
+
+    Does it reach the goal there with every step consistent? Only the best configuration's plans are
+    executed: a plan found early in the optimisation is 150-200 steps long, 1-3 minutes in physics."""
     from tamp_mj.executor import Executor
+    from tamp_mj.experiments.grids import BEST
 
     problem, result = _plan(spec)
     record = _summary(result.info)
-    if result.info["success"]:
+    best = float(spec.get("weight", 0.0)) == BEST["weight"] and float(spec.get("lr", 0.0)) == BEST["lr"]
+    if result.info["success"] and best:
         records = Executor(problem, seed=int(spec["seed"])).run(result.actions)
         record["physics"] = {
             "goal_reached": bool(records and records[-1].goal_reached),
