@@ -29,6 +29,7 @@ _APPLIED = {
     "pick-up": "pick-up-conditions",
 }
 
+
 @dataclass(frozen=True)
 class Part:
     """One primitive of a concurrent step: the state it starts from, and what the domain predicts it does."""
