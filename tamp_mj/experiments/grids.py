@@ -29,11 +29,12 @@ WEIGHT_SWEEP = {"scaled": (100, 32, (0, 1, 2)), "full": (1000, 128, (0, 1, 2, 3,
 FAMILIES = {"sequential": ("deterministic", "stochastic"), "concurrent": ("concurrent", "concurrent-stochastic")}
 """The domain families run side by side: one primitive per step, and concurrent steps (tamp_mj.pipeline)."""
 
-# The side-by-side runs on a 2-core CPU: the grid at the paper's best learning rate only (the paper
-# found the learning rate of little effect), every weight, instance and domain of the family, seed
-# 0; plus seeds 1 and 2 of the instance-2 weight sweep and of the best configuration.
-SIDE_BY_SIDE_LR = (BEST["lr"],)
-SIDE_BY_SIDE_SEEDS = (1, 2)
+# The side-by-side runs scaled down for a shared 2-core CPU (batch 32, 100 epochs, lr 0.1, the paper's
+# best learning rate; it found the learning rate of little effect): every weight on instances 0 and 2
+# (Fig. 7) with seeds 0-2 on instance 2 (the weight sweep), the best configuration on every instance
+# with seeds 0-2 (Fig. 8), and the best configuration once on each stochastic instance.
+SIDE_BY_SIDE_WEIGHT_INSTANCES = (0, 2)
+SIDE_BY_SIDE_SEEDS = (0, 1, 2)
 
 
 def paper_grid(scale: str, family: str = "sequential") -> list[dict[str, Any]]:
@@ -58,22 +59,22 @@ def best_config(scale: str, extra: dict[str, Any] | None = None, family: str = "
 
 
 def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
-    """One family's share of the side-by-side comparison: grid (Fig. 7), instance-2 weight sweep, best configuration (Fig. 8).
+    """One family's share of the side-by-side comparison: Fig. 7, the instance-2 weight sweep, Fig. 8, stochastic runs.
 
-    At the full scale these are the paper's grid and the full sweeps; scaled down, the grid keeps
-    every weight, instance and domain at the best learning rate, and the extra seeds run at its budget."""
-    deterministic = FAMILIES[family][0]
+    At the full scale these are the paper's grid and the full sweeps on the family's domains."""
+    deterministic, stochastic = FAMILIES[family]
     if scale == "full":
         epochs, batch, seeds = WEIGHT_SWEEP[scale]
         sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
         return paper_grid(scale, family) + sweep + best_config(scale, family=family)
-    (epochs,), batch, grid_seeds, _, *_ = SCALES[scale]
-    grid = [spec for spec in paper_grid(scale, family) if spec["lr"] in SIDE_BY_SIDE_LR]
-    seeds = SIDE_BY_SIDE_SEEDS
-    sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
-    best = [_paper(i, deterministic, BEST["weight"], BEST["lr"], epochs, batch, s) for s in seeds for i in INSTANCES if i != 2]
-    # Runs that share a compiled planner (domain and instance) next to each other.
-    return sorted(grid + sweep + best, key=lambda spec: (spec["domain"], spec["instance"]))
+    (epochs,), batch, *_ = SCALES[scale]
+    lr, best = BEST["lr"], BEST["weight"]
+    grid = [_paper(i, deterministic, w, lr, epochs, batch, 0) for i in SIDE_BY_SIDE_WEIGHT_INSTANCES for w in WEIGHTS]
+    sweep = [_paper(2, deterministic, w, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for w in WEIGHTS]
+    fig8 = [_paper(i, deterministic, best, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for i in INSTANCES]
+    noisy = [_paper(i, stochastic, best, lr, epochs, batch, 0) for i in INSTANCES]
+    # Runs that share a compiled planner (domain and instance) next to each other; duplicates run once.
+    return sorted(grid + sweep + fig8 + noisy, key=lambda spec: (spec["domain"], spec["instance"]))
 
 
 def best_config_one_boolean(scale: str) -> list[dict[str, Any]]:
