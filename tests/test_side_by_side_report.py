@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from tamp_mj.experiments.claims import findings, physics_check
+from tamp_mj.experiments.grids import WEIGHTS
 from tamp_mj.experiments.report import write_report
 
 
@@ -17,12 +18,12 @@ def run(domain, instance, weight, success, seed=0, steps=12, physics=None):
 
 
 CONSISTENT = {"goal_reached": True, "steps": 12, "consistent_steps": 12}
-CONCURRENT = [
+CONCURRENT = [run("concurrent", 2, w, False) for w in WEIGHTS if w != 1.0] + [
     run("concurrent", 2, 1.0, True, physics=CONSISTENT), run("concurrent", 2, 1.0, True, seed=1, physics=CONSISTENT),
     run("concurrent", 0, 1.0, True, physics={"goal_reached": True, "steps": 12, "consistent_steps": 11}),
-    run("concurrent", 0, 1.0, False, seed=1), run("concurrent", 3, 1.0, False), run("concurrent", 2, 0.1, False), run("concurrent-stochastic", 2, 1.0, False),
+    run("concurrent", 0, 1.0, False, seed=1), run("concurrent", 3, 1.0, False), run("concurrent-stochastic", 2, 1.0, False),
 ]
-SEQUENTIAL = [run("deterministic", i, w, False) for i in (0, 2, 3) for w in (0.1, 1.0)] + [run("stochastic", 2, 1.0, False)]
+SEQUENTIAL = [run("deterministic", i, w, False) for i in (0, 2, 3) for w in WEIGHTS] + [run("stochastic", 2, 1.0, False)]
 
 
 def test_the_findings_name_the_verdict_and_the_counts():

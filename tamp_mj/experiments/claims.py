@@ -27,11 +27,21 @@ def _length(record: Record) -> float:
     return float(record["result"]["steps"]) if record["result"]["success"] else float(NO_PLAN)
 
 
+def weight_grid(records: Iterable[Record]) -> list[Record]:
+    """The seed-0 runs of the (domain, instance) pairs that were run at every weight: Fig. 7's runs."""
+    runs = [r for r in _runs(records) if r["spec"]["seed"] == 0]
+    weights: dict[tuple, set[float]] = {}
+    for r in runs:
+        weights.setdefault((r["spec"]["domain"], r["spec"]["instance"]), set()).add(float(r["spec"]["weight"]))
+    complete = {pair for pair, seen in weights.items() if seen >= set(WEIGHTS)}
+    return [r for r in runs if (r["spec"]["domain"], r["spec"]["instance"]) in complete]
+
+
 def findings(records: Iterable[Record], family: str) -> dict[str, str]:
     """What the family's runs say about each finding in PAPER, in a few words with the counts."""
     runs = _runs(records)
     deterministic, stochastic = FAMILIES[family]
-    grid = [r for r in runs if r["spec"]["seed"] == 0]
+    grid = weight_grid(runs)
     means = {}
     for weight in WEIGHTS:
         lengths = [_length(r) for r in grid if float(r["spec"]["weight"]) == weight]

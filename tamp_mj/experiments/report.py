@@ -70,10 +70,11 @@ def _side_by_side(out: Path, scale: str) -> list[str]:
     if checked:
         sections.append(f"Goal-reaching plans of the concurrent domain executed in physics: {checked[0]} of "
                         f"{checked[1]} reached the goal there with every step consistent.\n")
-    grid = [r for r in runs if r["spec"]["seed"] == 0]
+    grid = C.weight_grid(runs)
+    shown = ", ".join(str(i) for i in sorted({int(r["spec"]["instance"]) for r in grid}))
     table = F.plan_length_per_weight(grid)
     F.plot_weight(table, out / f"fig7_side_by_side_{scale}.png", "Weight vs plan length, both domain families (paper Fig. 7)")
-    sections += ["### Mean plan length per weight, every instance, seed 0 (paper Fig. 7; 200 = goal not reached)\n",
+    sections += [f"### Mean plan length per weight, instances {shown}, seed 0 (paper Fig. 7; 200 = goal not reached)\n",
                  F.markdown_weight_table(table), f"\n![Fig. 7 side by side](fig7_side_by_side_{scale}.png)\n"]
     deterministic = {FAMILIES[f][0] for f in FAMILIES}
     sweep = [r for r in runs if r["spec"]["domain"] in deterministic and int(r["spec"]["instance"]) == 2]
