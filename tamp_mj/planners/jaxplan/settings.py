@@ -64,11 +64,9 @@ class JaxPlanSettings:
         }
 
     def compile_key(self) -> tuple:
-        """What the compiled planner depends on: everything except the budget and the weight.
-
-        optimise() passes the weight as a model parameter, so a weight sweep reuses one planner."""
+        """What the compiled planner depends on: everything except the budget."""
         return (
-            self.learning_rate, self.optimizer, self.batch_size, self.horizon,
+            self.weight, self.learning_rate, self.optimizer, self.batch_size, self.horizon,
             self.pgpe, self.straight_through, self.policy, tuple(sorted(self.policy_kwargs.items())),
             self.surrogate, self.max_nondef_actions,
         )
