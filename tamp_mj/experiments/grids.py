@@ -30,10 +30,9 @@ FAMILIES = {"sequential": ("deterministic", "stochastic"), "concurrent": ("concu
 """The domain families run side by side: one primitive per step, and concurrent steps (tamp_mj.pipeline)."""
 
 # The side-by-side runs scaled down for a shared 2-core CPU (batch 32, 100 epochs, lr 0.1, the paper's
-# best learning rate; it found the learning rate of little effect): every weight on instances 0 and 2
-# (Fig. 7) with seeds 0-2 on instance 2 (the weight sweep), the best configuration on every instance
-# with seeds 0-2 (Fig. 8), and the best configuration once on each stochastic instance.
-SIDE_BY_SIDE_WEIGHT_INSTANCES = (0, 2)
+# best learning rate; it found the learning rate of little effect): every weight on every instance of
+# both domains, seed 0 (Fig. 7), with seeds 0-2 on instance 2 (the weight sweep) and for the best
+# configuration on every instance (Fig. 8).
 SIDE_BY_SIDE_SEEDS = (0, 1, 2)
 
 
@@ -69,12 +68,11 @@ def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
         return paper_grid(scale, family) + sweep + best_config(scale, family=family)
     (epochs,), batch, *_ = SCALES[scale]
     lr, best = BEST["lr"], BEST["weight"]
-    grid = [_paper(i, deterministic, w, lr, epochs, batch, 0) for i in SIDE_BY_SIDE_WEIGHT_INSTANCES for w in WEIGHTS]
+    grid = [_paper(i, d, w, lr, epochs, batch, 0) for d in (deterministic, stochastic) for i in INSTANCES for w in WEIGHTS]
     sweep = [_paper(2, deterministic, w, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for w in WEIGHTS]
     fig8 = [_paper(i, deterministic, best, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for i in INSTANCES]
-    noisy = [_paper(i, stochastic, best, lr, epochs, batch, 0) for i in INSTANCES]
-    # Runs that share a compiled planner (domain and instance) next to each other; duplicates run once.
-    return sorted(grid + sweep + fig8 + noisy, key=lambda spec: (spec["domain"], spec["instance"]))
+    # Runs that share a compiled planner (domain, instance, weight) next to each other; duplicates run once.
+    return sorted(grid + sweep + fig8, key=lambda spec: (spec["domain"], spec["instance"], spec["weight"]))
 
 
 def best_config_one_boolean(scale: str) -> list[dict[str, Any]]:
