@@ -16,7 +16,6 @@ DOMAINS: dict[str, Path] = {
 }
 """Domain names: one primitive per step (deterministic, stochastic) or concurrent steps (tamp_mj.pipeline)."""
 
-
 INSTANCE_NUMBERS = (0, 1, 2, 3)
 
 TEST_DOMAIN = RDDL_DIR / "test_domain.rddl"

@@ -50,7 +50,8 @@ def paper_grid(scale: str, family: str = "sequential") -> list[dict[str, Any]]:
 def best_config(scale: str, extra: dict[str, Any] | None = None, family: str = "sequential") -> list[dict[str, Any]]:
     """Vanilla JaxPlan with the paper's best configuration (plus `extra` options), seed-major so a cut sweep stays balanced."""
     epochs, seeds = SCALES[scale][4], SCALES[scale][5]
-    domains = [FAMILIES[family][FAMILIES["sequential"].index(d)] for d in BEST_DOMAINS[scale]]
+    # The family's twin of each of BEST_DOMAINS (which names the sequential ones).
+    domains = [twin for twin, base in zip(FAMILIES[family], FAMILIES["sequential"]) if base in BEST_DOMAINS[scale]]
     return [
         {**_paper(instance, domain, BEST["weight"], BEST["lr"], epochs, BEST["batch"], seed), **(extra or {})}
         for domain in domains for seed in seeds for instance in INSTANCES
@@ -58,7 +59,7 @@ def best_config(scale: str, extra: dict[str, Any] | None = None, family: str = "
 
 
 def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
-    """One family's share of the side-by-side comparison: Fig. 7, the instance-2 weight sweep, Fig. 8, stochastic runs.
+    """One family's share of the side-by-side comparison: Fig. 7, the instance-2 weight sweep and Fig. 8.
 
     At the full scale these are the paper's grid and the full sweeps on the family's domains."""
     deterministic, stochastic = FAMILIES[family]
