@@ -6,8 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import settings
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from random_actions import random_action, walk
@@ -48,10 +47,10 @@ def test_the_rewritten_domain_steps_exactly_like_the_count_gate_domain(instance,
 
 def test_the_relaxed_return_at_iteration_0_is_no_longer_0():
     # The paper's settings (weight 1, no straight-through estimators, horizon 200) on instance 2.
-    settings = load_settings("jaxplan_paper").with_options({"batch": 2, "epochs": 2})
+    paper = load_settings("jaxplan_paper").with_options({"batch": 2, "epochs": 2})
 
     def first_relaxed_return(domain) -> float:
-        compiled = compiled_planner(load_problem(2, domain), settings)
+        compiled = compiled_planner(load_problem(2, domain), paper)
         return optimise(compiled, None, seed=0).curve[0]["train_return"]
 
     assert first_relaxed_return(COUNT_GATE["deterministic"]) == 0.0

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Iterable
+from typing import Iterable
 
 from tamp_mj.experiments.figures import NO_PLAN, Record
 from tamp_mj.experiments.grids import BEST, FAMILIES, INSTANCES, WEIGHTS
@@ -91,9 +91,3 @@ def markdown_table(by_family: dict[str, dict[str, str]]) -> str:
     for key, claim in PAPER.items():
         lines.append(f"| {claim} | " + " | ".join(found.get(key, "-") for found in by_family.values()) + " |")
     return "\n".join(lines)
-
-
-def summary_counts(records: Iterable[Record]) -> dict[str, Any]:
-    """Runs and goal-reaching runs of a family, for the page's opening line."""
-    runs = _runs(records)
-    return {"runs": len(runs), "solved": sum(bool(r["result"]["success"]) for r in runs)}
