@@ -23,6 +23,7 @@ from tamp_mj.abstraction import (
 )
 from tamp_mj.actions import Action, boolean_parts, describe, split
 from tamp_mj.errors import PhysicsError
+from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.problem import Problem
 from tamp_mj.scene import Scene, build_scene
 from tamp_mj.simulator import Simulator, Transition
@@ -128,6 +129,7 @@ class Executor:
         self.model = self.scene.model
         self.data = self.scene.make_data()
         self.simulator = Simulator(problem, seed=seed)
+        self.concurrent = is_concurrent(problem)
         self.observer = observer
         self.targets = arm_targets(self.scene.layout, problem.initial)
         self.records: list[StepRecord] = []
@@ -161,7 +163,10 @@ class Executor:
             self._observe(self.observer.begin_step, index, self._action, transition.state)
         sim_start = self.data.time
         self._settled = True
-        outcome = self._enact(action, before, transition)
+        if self.concurrent:
+            outcome, part_mismatches = self._enact_parts(index, action, before, transition)
+        else:
+            outcome, part_mismatches = self._enact(action, before, transition), ()
         predicted = fluent_values(self.problem, transition.state)
         physical = read_fluents(self.scene, self.data)
         record = StepRecord(
@@ -170,7 +175,7 @@ class Executor:
             outcome=outcome,
             predicted=predicted,
             physical=physical,
-            mismatches=compare(index, predicted, physical),
+            mismatches=part_mismatches + compare(index, predicted, physical),
             settled=self._settled,
             sim_seconds=self.data.time - sim_start,
             goal_reached=transition.goal_reached,
@@ -214,6 +219,22 @@ class Executor:
         return state
 
     # -- enacting a predicted outcome -------------------------------------------------------
+
+    def _enact_parts(self, index: int, action: Action, before: SymbolicState, transition: Transition) -> tuple[str, tuple[Mismatch, ...]]:
+        """A concurrent step as its parts in pipeline order, physics checked after each part but the last.
+
+        The step's own check covers the last part."""
+        parts = predicted_parts(self.problem, before, action, transition)
+        if not parts:
+            return self._enact(action, before, transition), ()
+        outcomes, mismatches = [], []
+        for i, part in enumerate(parts):
+            name = describe(part.action)
+            outcomes.append(f"{name}: {self._enact(part.action, part.before, part.transition)}")
+            if i < len(parts) - 1:
+                found = compare(index, fluent_values(self.problem, part.transition.state), read_fluents(self.scene, self.data))
+                mismatches += [replace(m, when=f"after {name}") for m in found]
+        return "; ".join(outcomes), tuple(mismatches)
 
     def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:
         after, layout = transition.state, self.scene.layout
@@ -351,7 +372,7 @@ class Executor:
         return bool(np.max(np.abs(data.qvel[can_dofs])) <= SETTLE_SPEED)
 
     def _check_health(self) -> None:
-        data, model = self.data, self.model
+        data = self.data
         # MuJoCo resets the data, clock included, when a position, velocity or acceleration goes
         # bad: the failure lies in this tick, which began at the last healthy check.
         where = f"step {len(self.records)} ({self._action}), t = {self._healthy_time:.3f}-{self._healthy_time + CONTROL_PERIOD:.3f} s"

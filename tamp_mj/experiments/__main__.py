@@ -1,9 +1,10 @@
-"""python -m tamp_mj.experiments [run|report] [--full] [--only NAMES] [--processes N] [--out DIR]."""
+"""python -m tamp_mj.experiments [run|report] [--full] [--only NAMES] [--processes N] [--backend pool|ray] [--out DIR]."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from functools import partial
 from pathlib import Path
 
 from tamp_mj.errors import RunsLost
@@ -12,7 +13,7 @@ from tamp_mj.experiments.closed_loop import run_episode
 from tamp_mj.experiments.records import read_records
 from tamp_mj.experiments.report import write_report
 from tamp_mj.experiments.sweep import run_sweep
-from tamp_mj.experiments.tasks import plan_once
+from tamp_mj.experiments.tasks import plan_and_execute, plan_once
 
 EXPERIMENTS = {
     "paper": (grids.paper_grid, plan_once),
@@ -21,6 +22,8 @@ EXPERIMENTS = {
     "weights": (grids.weight_sweep, plan_once),
     "ours": (grids.ours, plan_once),
     "episodes": (grids.episodes, run_episode),
+    "sequential": (partial(grids.side_by_side, family="sequential"), plan_once),
+    "concurrent": (partial(grids.side_by_side, family="concurrent"), plan_and_execute),
 }
 DEFAULT_OUT = Path(__file__).resolve().parent.parent.parent / "docs" / "results"
 
@@ -51,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--full", action="store_true", help="the paper's full grid (hours; for a GPU or a big machine)")
     parser.add_argument("--only", type=_experiment_names, default=list(EXPERIMENTS), help=f"comma-separated subset of {','.join(EXPERIMENTS)}")
     parser.add_argument("--processes", type=_processes, default=2)
+    parser.add_argument("--backend", default="pool", choices=("pool", "ray"), help="worker processes here, or Ray")
+    parser.add_argument("--address", default=None, help="a Ray cluster's address (default: start Ray locally)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args(argv)
     scale = "full" if args.full else "scaled"
@@ -61,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
             for name, path in zip(args.only, paths):
                 make_specs, run = EXPERIMENTS[name]
                 try:
-                    ran = run_sweep(run, make_specs(scale), path, args.processes)
+                    ran = run_sweep(run, make_specs(scale), path, args.processes, backend=args.backend, address=args.address)
                 except RunsLost as error:
                     print(f"error: {error}", file=sys.stderr)
                     ran, status = error.recorded, 1

@@ -26,24 +26,54 @@ BEST_DOMAINS = {"scaled": ("deterministic",), "full": ("deterministic", "stochas
 # The weight sweep on instance 2 (the paper's easiest): epochs, batch, seeds.
 WEIGHT_SWEEP = {"scaled": (100, 32, (0, 1, 2)), "full": (1000, 128, (0, 1, 2, 3, 4))}
 
+FAMILIES = {"sequential": ("deterministic", "stochastic"), "concurrent": ("concurrent", "concurrent-stochastic")}
+"""The domain families run side by side: one primitive per step, and concurrent steps (tamp_mj.pipeline)."""
 
-def paper_grid(scale: str) -> list[dict[str, Any]]:
-    """Vanilla JaxPlan over weight x learning rate x epochs x instance, both domains."""
+# The side-by-side runs scaled down for a shared 2-core CPU (batch 32, 100 epochs, lr 0.1, the paper's
+# best learning rate; it found the learning rate of little effect): every weight on every instance of
+# both domains, seed 0 (Fig. 7), with seeds 0-2 on instance 2 (the weight sweep) and for the best
+# configuration on every instance (Fig. 8).
+SIDE_BY_SIDE_SEEDS = (0, 1, 2)
+
+
+def paper_grid(scale: str, family: str = "sequential") -> list[dict[str, Any]]:
+    """Vanilla JaxPlan over weight x learning rate x epochs x instance, on both domains of a family."""
     epochs, batch, det_seeds, sto_seeds, *_ = SCALES[scale]
+    deterministic, stochastic = FAMILIES[family]
     specs = []
-    for domain, seeds in (("deterministic", det_seeds), ("stochastic", sto_seeds)):
+    for domain, seeds in ((deterministic, det_seeds), (stochastic, sto_seeds)):
         for instance, lr, weight, epoch, seed in itertools.product(INSTANCES, LEARNING_RATES, WEIGHTS, epochs, seeds):
             specs.append(_paper(instance, domain, weight, lr, epoch, batch, seed))
     return specs
 
 
-def best_config(scale: str, extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+def best_config(scale: str, extra: dict[str, Any] | None = None, family: str = "sequential") -> list[dict[str, Any]]:
     """Vanilla JaxPlan with the paper's best configuration (plus `extra` options), seed-major so a cut sweep stays balanced."""
     epochs, seeds = SCALES[scale][4], SCALES[scale][5]
+    # The family's twin of each of BEST_DOMAINS (which names the sequential ones).
+    domains = [twin for twin, base in zip(FAMILIES[family], FAMILIES["sequential"]) if base in BEST_DOMAINS[scale]]
     return [
         {**_paper(instance, domain, BEST["weight"], BEST["lr"], epochs, BEST["batch"], seed), **(extra or {})}
-        for domain in BEST_DOMAINS[scale] for seed in seeds for instance in INSTANCES
+        for domain in domains for seed in seeds for instance in INSTANCES
     ]
+
+
+def side_by_side(scale: str, family: str) -> list[dict[str, Any]]:
+    """One family's share of the side-by-side comparison: Fig. 7, the instance-2 weight sweep and Fig. 8.
+
+    At the full scale these are the paper's grid and the full sweeps on the family's domains."""
+    deterministic, stochastic = FAMILIES[family]
+    if scale == "full":
+        epochs, batch, seeds = WEIGHT_SWEEP[scale]
+        sweep = [_paper(2, deterministic, w, BEST["lr"], epochs, batch, s) for s in seeds for w in WEIGHTS]
+        return paper_grid(scale, family) + sweep + best_config(scale, family=family)
+    (epochs,), batch, *_ = SCALES[scale]
+    lr, best = BEST["lr"], BEST["weight"]
+    grid = [_paper(i, d, w, lr, epochs, batch, 0) for d in (deterministic, stochastic) for i in INSTANCES for w in WEIGHTS]
+    sweep = [_paper(2, deterministic, w, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for w in WEIGHTS]
+    fig8 = [_paper(i, deterministic, best, lr, epochs, batch, s) for s in SIDE_BY_SIDE_SEEDS for i in INSTANCES]
+    # Runs that share a compiled planner (domain, instance, weight) next to each other; duplicates run once.
+    return sorted(grid + sweep + fig8, key=lambda spec: (spec["domain"], spec["instance"], spec["weight"]))
 
 
 def best_config_one_boolean(scale: str) -> list[dict[str, Any]]:

@@ -27,17 +27,25 @@ def _guarded(job: tuple[RunFunction, dict[str, Any]]) -> dict[str, Any]:
     return {"spec": spec, "result": result, "wall_seconds": time.perf_counter() - start}
 
 
-def run_sweep(run: RunFunction, specs: Iterable[Mapping[str, Any]], path: Path, processes: int = 2) -> int:
+def run_sweep(
+    run: RunFunction, specs: Iterable[Mapping[str, Any]], path: Path, processes: int = 2,
+    backend: str = "pool", address: str | None = None,
+) -> int:
     """Runs the specs not yet in `path` (in `processes` workers; 1 runs inline) and returns how many ran.
 
     A run whose worker process dies (the out-of-memory killer, say) is reported when it happens and
-    not recorded, so the next sweep retries it; the others go on, and RunsLost names the dead ones at the end."""
+    not recorded, so the next sweep retries it; the others go on, and RunsLost names the dead ones at the end.
+    backend 'ray' runs them as Ray tasks instead (on the cluster at `address`, else a local Ray)."""
     cut = repair(path)
     if cut:
         print(f"{path}: removed a cut-off last line ({cut} bytes) left by an interrupted sweep", file=sys.stderr)
     todo = pending(specs, path)
     if not todo:
         return 0
+    if backend == "ray":
+        from tamp_mj.experiments.ray_backend import run_on_ray
+
+        return run_on_ray(run, todo, path, processes, address)
     jobs = [(run, spec) for spec in todo]
     died: list[Death] = []
     bar = tqdm(total=len(jobs), desc=path.stem, file=sys.stderr)
