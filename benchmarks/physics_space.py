@@ -5,19 +5,23 @@ tamp_mj.generator.SPACE (and the paper's four instances) executed in physics, wi
 
 Prints a Markdown table per region: instances drawn and planned, plan steps, the share of steps at which
 physics agreed, goals reached in physics, the largest position error at any step (RDDL units) and the
-wall time of physics per plan step. The seeds are those of tests/test_legal_space.py.
+wall time of physics per plan step; a plan that physics stops is named on stderr. The seeds are those
+of tests/test_legal_space.py.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 from tamp_mj import load_problem
-from tamp_mj.errors import PlanningError
+from tamp_mj.episode import FAILURES, Stop
+from tamp_mj.errors import PhysicsError, PlanningError, StateError
 from tamp_mj.executor import Executor
+from tamp_mj.experiments.tasks import execute_in_physics
 from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
@@ -32,24 +36,40 @@ def position_error(record) -> float:
     )
 
 
-def measure(problems: list[Problem]) -> dict[str, float]:
-    """Executes each problem's reference plan; the totals of one row."""
+def measure(name: str, problems: list[Problem]) -> dict[str, float]:
+    """Executes each problem's reference plan through the episode loop; the totals of one row.
+
+    A plan that physics stops (a blow-up) counts with the steps it ran and no goal; it is named on stderr."""
     row = {"drawn": len(problems), "planned": 0, "steps": 0, "consistent": 0, "goals": 0, "error": 0.0, "wall": 0.0}
     for problem in problems:
         try:
             plan = reference_plan(problem)
         except PlanningError:
             continue
-        executor = Executor(problem)
-        started = time.perf_counter()
-        records = executor.run(plan)
-        row["wall"] += time.perf_counter() - started
         row["planned"] += 1
+        started = time.perf_counter()
+        try:
+            episode, executor = execute_in_physics(problem, plan)
+        except PhysicsError as error:  # the scene blew up while settling, before the first step
+            print(f"{name}: {problem.instance_path.name}: {error}", file=sys.stderr, flush=True)
+            continue
+        row["wall"] += time.perf_counter() - started
+        records = [step.record for step in episode.steps]
         row["steps"] += len(records)
         row["consistent"] += sum(r.consistent for r in records)
-        row["goals"] += bool(records and records[-1].goal_reached and executor.read_state().goal_reached())
+        row["goals"] += episode.stop is Stop.GOAL and goal_in_physics(executor)
         row["error"] = max([row["error"], *map(position_error, records)])
+        if episode.stop in FAILURES:
+            print(f"{name}: {problem.instance_path.name}: {episode.reason}", file=sys.stderr, flush=True)
     return row
+
+
+def goal_in_physics(executor: Executor) -> bool:
+    """Whether the state physics is in is a goal state (False if it is in none)."""
+    try:
+        return executor.read_state().goal_reached()
+    except StateError:
+        return False
 
 
 def main() -> None:
@@ -65,7 +85,7 @@ def main() -> None:
             paths = [generate_instance(seed, Path(folder) / f"{len(regions)}_{seed}.rddl", spec) for seed in range(args.seeds)]
             regions[name] = [load_problem(path) for path in paths]
         for name, problems in regions.items():
-            row = measure(problems)
+            row = measure(name, problems)
             for key in ("steps", "wall", "consistent"):
                 total[key] += row[key]
             total["error"] = max(total["error"], row["error"])

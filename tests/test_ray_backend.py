@@ -30,3 +30,23 @@ def test_a_sweep_on_a_local_ray_writes_the_records_of_the_process_pool(tmp_path)
     assert all(set(r) == {"spec", "result", "wall_seconds"} for r in read_records(on_ray))
     # Resuming finds nothing left to do, whichever backend wrote the file.
     assert run_sweep(squared, specs, on_ray, processes=2, backend="ray") == 0
+
+
+def test_a_crashed_ray_task_is_reported_as_a_lost_run_and_the_next_sweep_retries_it(tmp_path, capsys):
+    import sys
+    from pathlib import Path
+
+    from tamp_mj.errors import RunsLost
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import sweep_jobs
+
+    path = tmp_path / "sweep.jsonl"
+    specs = [{"x": i, "marker": str(tmp_path / "marker")} for i in range(4)]
+    with pytest.raises(RunsLost) as caught:
+        run_sweep(sweep_jobs.dies_once, specs, path, processes=2, backend="ray")
+    assert caught.value.recorded == 3 and '"x": 2' in str(caught.value)
+    assert "Ray lost it: WorkerCrashedError" in capsys.readouterr().err
+    assert sorted(r["spec"]["x"] for r in read_records(path)) == [0, 1, 3]
+    assert run_sweep(sweep_jobs.dies_once, specs, path, processes=1) == 1
+    assert sorted(r["spec"]["x"] for r in read_records(path)) == [0, 1, 2, 3]

@@ -45,3 +45,35 @@ def test_the_report_puts_both_families_side_by_side(tmp_path):
     for figure in ("fig7_side_by_side", "weights_instance2_side_by_side", "fig8_side_by_side"):
         assert (tmp_path / f"{figure}_scaled.png").stat().st_size > 0
     assert "| concurrent domain | 1/2, 12.0 steps | - | 2/2, 12.0 steps | 0/1 |" in text
+
+
+def test_every_goal_reaching_plan_is_checked_in_physics_and_a_blow_up_is_recorded_beside_the_plan(instance0, monkeypatch, tmp_path):
+    from tamp_mj.episode import ExecutorWorld
+    from tamp_mj.experiments import tasks
+    from tamp_mj.experiments.records import read_records
+    from tamp_mj.experiments.sweep import run_sweep
+    from tamp_mj.planners import PlanResult
+    from test_episode import HAND_PLAN, poison_a_can
+
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warning to MUJOCO_LOG.TXT in the working directory
+    plan = PlanResult("fixed", list(HAND_PLAN), 0.0, {"success": True, "steps": len(HAND_PLAN)})
+    monkeypatch.setattr(tasks, "_plan", lambda spec: (instance0, plan))
+    path = tmp_path / "concurrent_scaled.jsonl"
+    # Not the best configuration's weight: every goal-reaching plan is executed in physics.
+    run_sweep(tasks.plan_and_execute, [run("deterministic", 0, 0.05, True)["spec"]], path, processes=1)
+    step = ExecutorWorld.step
+
+    def faulty(world, action):
+        if len(world.executor.records) == 5:
+            poison_a_can(world.executor)
+        return step(world, action)
+
+    monkeypatch.setattr(ExecutorWorld, "step", faulty)
+    run_sweep(tasks.plan_and_execute, [run("deterministic", 0, 1.0, True)["spec"]], path, processes=1)
+    good, blown = (r["result"] for r in sorted(read_records(path), key=lambda r: r["spec"]["weight"]))
+    assert good["success"] and good["physics"] == {"goal_reached": True, "steps": 8, "consistent_steps": 8, "stop": "goal"}
+    assert blown["success"] and "error" not in blown
+    assert blown["physics"]["goal_reached"] is False and blown["physics"]["steps"] == 5
+    assert blown["physics"]["stop"] == "physics_failed" and "body can_c1" in blown["physics"]["error"]
+    assert physics_check(read_records(path)) == (1, 2)
+    assert findings(read_records(path), "sequential")["instance 2"] == "no (best configuration, solved per instance: 0: 1/1)"

@@ -72,3 +72,48 @@ def test_ctrl_c_prints_one_line_with_the_runs_kept_and_no_traceback(tmp_path):
 def test_the_experiments_command_refuses_bad_options_with_status_2(args, message):
     done = subprocess.run([sys.executable, "-m", "tamp_mj.experiments", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("args, message", [
+    (["report", "--out", "/proc/nowhere"], "error: --out: no results (*_scaled.jsonl) under /proc/nowhere; run the sweeps first"),
+    (["run", "--out", "/proc/nowhere"], "error: --out: cannot create /proc/nowhere: No such file or directory"),
+    (["report", "--out", "{file}"], "error: --out: {file} exists and is not a directory"),
+    (["run", "--out", "{file}"], "error: --out: {file} exists and is not a directory"),
+    (["report", "--out", "{empty}"], "error: --out: no results (*_scaled.jsonl) under {empty}; run the sweeps first"),
+])
+def test_an_unusable_results_folder_is_one_line_with_status_2_and_nothing_runs(args, message, tmp_path, capsys, monkeypatch):
+    from tamp_mj.experiments import __main__ as experiments
+
+    names = {"file": str(tmp_path / "file"), "empty": str(tmp_path / "empty")}
+    (tmp_path / "file").write_text("not a folder")
+    (tmp_path / "empty").mkdir()
+    monkeypatch.setitem(experiments.EXPERIMENTS, "square", (lambda scale: [{"x": 1}], sweep_jobs.square))
+    status = experiments.main([*[a.format(**names) for a in args], "--only", "square"])
+    err = capsys.readouterr().err
+    assert status == 2 and err.strip() == message.format(**names)
+    assert (tmp_path / "file").read_text() == "not a folder" and not any((tmp_path / "empty").iterdir())
+
+
+def test_the_ray_backend_without_ray_installed_is_one_line_with_status_2(tmp_path, capsys, monkeypatch):
+    from tamp_mj.experiments import __main__ as experiments
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    monkeypatch.setitem(experiments.EXPERIMENTS, "square", (lambda scale: [{"x": 1}], sweep_jobs.square))
+    status = experiments.main(["run", "--only", "square", "--backend", "ray", "--out", str(tmp_path)])
+    assert status == 2 and capsys.readouterr().err.strip() == "error: --backend: ray is not installed; pip install -e '.[ray]'"
+    assert read_records(tmp_path / "square_scaled.jsonl") == []
+
+
+def test_a_results_file_that_cannot_be_written_mid_sweep_is_one_line_with_status_1(tmp_path, capsys, monkeypatch):
+    from tamp_mj.experiments import __main__ as experiments
+    from tamp_mj.experiments import sweep
+
+    def full_disk(path, record):
+        raise OSError(28, "No space left on device", str(path))
+
+    monkeypatch.setattr(sweep, "append_record", full_disk)
+    monkeypatch.setitem(experiments.EXPERIMENTS, "square", (lambda scale: [{"x": 1}], sweep_jobs.square))
+    status = experiments.main(["run", "--only", "square", "--processes", "1", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert status == 1 and err.strip().splitlines()[-1] == f"error: {tmp_path / 'square_scaled.jsonl'}: No space left on device"
+    assert "Traceback" not in err

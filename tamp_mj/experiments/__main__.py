@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from functools import partial
 from pathlib import Path
 
-from tamp_mj.errors import RunsLost
+from tamp_mj.errors import RunsLost, TampError, UsageError
 from tamp_mj.experiments import grids
 from tamp_mj.experiments.closed_loop import run_episode
 from tamp_mj.experiments.records import read_records
@@ -47,8 +48,28 @@ def _processes(text: str) -> int:
     return value
 
 
+def _results_folder(out: Path, command: str, scale: str) -> None:
+    """Checks --out before anything runs: a folder that exists or can be made and is writable; for
+    `report`, one that holds results of the scale. UsageError('--out', reason) otherwise."""
+    if out.exists() and not out.is_dir():
+        raise UsageError("--out", f"{out} exists and is not a directory")
+    if command == "report":
+        if not any(read_records(path) for path in out.glob(f"*_{scale}.jsonl")):
+            raise UsageError("--out", f"no results (*_{scale}.jsonl) under {out}; run the sweeps first")
+        return
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UsageError("--out", f"cannot create {out}: {error.strerror or error}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise UsageError("--out", f"cannot write in {out}")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Runs the sweeps (resuming from their JSONL files) and writes figures and tables; 1 if runs were lost, 130 if interrupted."""
+    """Runs the sweeps (resuming from their JSONL files) and writes figures and tables.
+
+    Returns 0; 1 if runs were lost or a file could not be written; 2 on bad input (a one-line error
+    naming the option); 130 if interrupted."""
     parser = argparse.ArgumentParser(prog="python -m tamp_mj.experiments", description=__doc__)
     parser.add_argument("command", nargs="?", default="all", choices=("all", "run", "report"))
     parser.add_argument("--full", action="store_true", help="the paper's full grid (hours; for a GPU or a big machine)")
@@ -62,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     paths = [args.out / f"{name}_{scale}.jsonl" for name in args.only]
     status = 0
     try:
+        _results_folder(args.out, args.command, scale)
         if args.command in ("all", "run"):
             for name, path in zip(args.only, paths):
                 make_specs, run = EXPERIMENTS[name]
@@ -73,6 +95,13 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name}: {ran} new runs")
         if args.command in ("all", "report"):
             print(f"wrote {write_report(args.out, scale)}")
+    except UsageError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except (TampError, OSError) as error:
+        shown = f"{error.filename}: {error.strerror or error}" if isinstance(error, OSError) and error.filename else error
+        print(f"error: {shown}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         kept = sum(len(read_records(path)) for path in paths)
         print(f"interrupted, {kept} runs kept", file=sys.stderr)

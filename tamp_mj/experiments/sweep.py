@@ -56,8 +56,7 @@ def run_sweep(
 
     def lost(death: Death) -> None:
         died.append(death)
-        bar.write(f"{path.stem}: run {json.dumps(death.job[1], sort_keys=True)} died (its worker process was "
-                  f"{death.cause}); not recorded, the next sweep retries it", file=sys.stderr)
+        report_death(path, death, bar)
 
     try:
         if processes <= 1:
@@ -68,6 +67,17 @@ def run_sweep(
     finally:
         bar.close()
     if died:
-        specs_text = "; ".join(json.dumps(d.job[1], sort_keys=True) for d in died)
-        raise RunsLost(path, len(jobs) - len(died), f"{len(died)} runs died with their worker process: {specs_text}")
+        raise runs_lost(path, len(jobs), died)
     return len(jobs)
+
+
+def report_death(path: Path, death: Death, bar: tqdm) -> None:
+    """Says, when it happens, which run died and how; it is not recorded, so the next sweep retries it."""
+    bar.write(f"{path.stem}: run {json.dumps(death.job[1], sort_keys=True)} died ({death.cause}); "
+              "not recorded, the next sweep retries it", file=sys.stderr)
+
+
+def runs_lost(path: Path, ran: int, died: list[Death]) -> RunsLost:
+    """The error that ends a sweep of `ran` runs of which `died` were lost, naming each lost spec."""
+    specs_text = "; ".join(json.dumps(d.job[1], sort_keys=True) for d in died)
+    return RunsLost(path, ran - len(died), f"{len(died)} runs died with their worker: {specs_text}")

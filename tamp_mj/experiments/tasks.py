@@ -1,10 +1,15 @@
-"""What one run of a sweep does: plan with a JaxPlan planner and judge the plan in the exact simulator."""
+"""What one run of a sweep does: plan with a JaxPlan planner, judge the plan in the exact simulator, and check it in physics."""
 
 from __future__ import annotations
 
 import functools
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
+from tamp_mj.actions import Action
+from tamp_mj.episode import Episode, ExecutorWorld, Stop, run_episode
+from tamp_mj.errors import PhysicsError
+from tamp_mj.executor import Executor
+from tamp_mj.planners.base import PlanResult
 from tamp_mj.problem import Problem, load_problem
 
 # A stored training curve keeps at most this many points.
@@ -46,22 +51,38 @@ def plan_once(spec: Mapping[str, Any]) -> dict[str, Any]:
     return _summary(result.info)
 
 
+def execute_in_physics(problem: Problem, actions: Sequence[Action], seed: int = 0) -> tuple[Episode, Executor]:
+    """Executes a plan open loop in physics through the episode loop: a blow-up ends the episode with its reason."""
+    world = ExecutorWorld.build(problem, seed=seed)
+    plan = PlanResult("given", list(actions), 0.0)
+    episode = run_episode(world, lambda state, plans: plan, horizon=max(problem.horizon, len(plan.actions)))
+    return episode, world.executor
+
+
+def physics_record(problem: Problem, actions: Sequence[Action], seed: int = 0) -> dict[str, Any]:
+    """What a plan did in physics: the goal, the steps, how many agreed with the prediction, and why it stopped."""
+    try:
+        episode, _ = execute_in_physics(problem, actions, seed)
+    except PhysicsError as error:  # the scene blew up while settling, before the first step
+        return {"goal_reached": False, "steps": 0, "consistent_steps": 0, "stop": Stop.PHYSICS_FAILED.value, "error": str(error)}
+    record: dict[str, Any] = {
+        "goal_reached": episode.stop is Stop.GOAL or (not actions and problem.initial.goal_reached()),
+        "steps": len(episode.steps),
+        "consistent_steps": sum(step.consistent for step in episode.steps),
+        "stop": episode.stop.value,
+    }
+    if episode.error is not None:
+        record["error"] = str(episode.error)
+    return record
+
+
 def plan_and_execute(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """plan_once; a goal-reaching plan of the paper's best configuration is executed in physics too.
+    """plan_once; a goal-reaching plan is then executed in physics as a check (physics_record).
 
-    Does it reach the goal there with every step consistent? Only the best configuration's plans are
-    executed: a plan found early in the optimisation is 150-200 steps long, 1-3 minutes in physics."""
-    from tamp_mj.executor import Executor
-    from tamp_mj.experiments.grids import BEST
-
+    A physics failure is part of the run's record (physics: goal not reached, the stop and the
+    error), so the planning result is kept beside it."""
     problem, result = _plan(spec)
     record = _summary(result.info)
-    best = float(spec.get("weight", 0.0)) == BEST["weight"] and float(spec.get("lr", 0.0)) == BEST["lr"]
-    if result.info["success"] and best:
-        records = Executor(problem, seed=int(spec["seed"])).run(result.actions)
-        record["physics"] = {
-            "goal_reached": bool(records and records[-1].goal_reached),
-            "steps": len(records),
-            "consistent_steps": sum(r.consistent for r in records),
-        }
+    if result.info["success"]:
+        record["physics"] = physics_record(problem, result.actions, int(spec["seed"]))
     return record

@@ -20,16 +20,20 @@ class Death:
 
     job: Job
     exitcode: int | None
+    reason: str = ""
+    """How it ended, in words, where no exit code says it (the error Ray gave for a task)."""
 
     @property
     def cause(self) -> str:
-        """How the process ended, in words: 'killed by SIGKILL', 'exited with status 3'."""
+        """How the run ended, in words: 'its worker process was killed by SIGKILL', '... exited with status 3'."""
+        if self.reason:
+            return self.reason
         if self.exitcode is not None and self.exitcode < 0:
             try:
-                return f"killed by {signal.Signals(-self.exitcode).name}"
+                return f"its worker process was killed by {signal.Signals(-self.exitcode).name}"
             except ValueError:
-                return f"killed by signal {-self.exitcode}"
-        return f"exited with status {self.exitcode}"
+                return f"its worker process was killed by signal {-self.exitcode}"
+        return f"its worker process exited with status {self.exitcode}"
 
 
 def run_in_workers(
