@@ -41,7 +41,10 @@ LIFT, which the arm adds while carrying, and far less than the 18 cm between boa
 SAFE_MARGIN = POSITION_TOLERANCE
 """RDDL units the tip must stand in front of the shelves' front edge to read as the safe position:
 extend-to-shelf puts the tip exactly on the edge, which the domain counts as on the shelf, and a
-physical tip settles a fraction of a millimetre either side of it."""
+physical tip settles a fraction of a millimetre either side of it. This reading agrees with the
+domain's (Problem.in_safe_position, halfway to SAFE_POSITION_Y) for every tip within
+POSITION_TOLERANCE of a valid one: physics needs cans of MIN_CAN_SIDE (0.44 units) or more, and
+validation keeps SAFE_POSITION_Y over EPSILON plus the deepest can in front of MIN_Y."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,7 @@ def fluent_values(problem: Problem, state: SymbolicState) -> FluentValues:
     values: FluentValues = {
         "x_position_a": state.arm_x,
         "y_position_a": state.arm_y,
-        "safe-position": state.arm_y < problem.bounds.y0,
+        "safe-position": problem.in_safe_position(state.arm_y),
     }
     for shelf in problem.shelves:
         values[f"working-shelf({shelf})"] = state.working_shelf == shelf

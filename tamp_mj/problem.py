@@ -47,6 +47,21 @@ class Problem:
         """The instance's name, as its file spells it."""
         return self.model.instance_name
 
+    @property
+    def safe_limit(self) -> float:
+        """The arm's y below which its tip is in the safe position, as every domain file tests it.
+
+        A valid tip stands at SAFE_POSITION_Y or on a shelf (y >= MIN_Y), so any limit between the
+        two gives the same answer; the domains take the one halfway, which keeps JaxPlan's relaxed
+        test off 1/2 when the tip stands on the front edge. Python that decides the safe position
+        symbolically uses this limit too: validation accepts a tip a rounding error in front of MIN_Y,
+        and there only the domain's limit gives the domain's answer."""
+        return 0.5 * (self.bounds.y0 + self.safe_y)
+
+    def in_safe_position(self, arm_y: float) -> bool:
+        """Whether a tip at `arm_y` is in the safe position: the domain's safe-position fluent."""
+        return arm_y < self.safe_limit
+
     def can_rect(self, can: str, state: SymbolicState) -> Rect:
         """The footprint of `can` in `state`."""
         size_x, size_y = self.can_sizes[can]
@@ -185,6 +200,7 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
         discount=float(model.discount),
         initial=SymbolicState.from_fluents(values, shelves, cans),
     )
-    for fluent, reason in state_violations(problem, problem.initial):
-        raise InstanceError(inst, fluent, reason)
+    violation = next(state_violations(problem, problem.initial), None)
+    if violation is not None:
+        raise InstanceError(inst, *violation)
     return problem

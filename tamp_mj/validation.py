@@ -63,7 +63,9 @@ def validate_fluents(
 
 def check_state(problem: "Problem", state: SymbolicState) -> None:
     """StateError naming the first fluent of `state` that breaks a rule of the problem's world, and why."""
-    for fluent, reason in state_violations(problem, state):
+    violation = next(state_violations(problem, state), None)
+    if violation is not None:
+        fluent, reason = violation
         raise StateError(f"{fluent}: {reason}")
 
 

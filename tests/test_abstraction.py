@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import mujoco
 import numpy as np
@@ -82,6 +83,13 @@ def test_the_working_shelf_follows_the_arms_height_and_the_safe_position_its_dep
     values = read_fluents(scene, data)
     assert not values["working-shelf(s1)"] and not values["working-shelf(s2)"]
     assert values["safe-position"]
+
+
+def test_the_predicted_safe_position_is_the_domains_even_a_rounding_error_in_front_of_the_shelf(instance0):
+    # The domain tests halfway between SAFE_POSITION_Y and MIN_Y; validation accepts a tip at MIN_Y - 1e-9.
+    expected = {instance0.safe_y: True, instance0.bounds.y0 - 1e-10: False, instance0.bounds.y0: False}
+    for arm_y, safe in expected.items():
+        assert fluent_values(instance0, replace(instance0.initial, arm_y=arm_y))["safe-position"] is safe, arm_y
 
 
 def test_a_held_can_rides_lifted_in_front_of_the_tip_with_the_pads_on_its_middle(instance0):

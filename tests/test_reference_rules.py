@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +50,27 @@ def random_action(problem, state, rng):
     return A.move(dx, dy)
 
 
+def same_step(problem, simulator, action) -> bool:
+    """Steps `action` by the rules and by the strict simulator, asserts they agree, and says whether it applied."""
+    state = simulator.state
+    try:
+        predicted = apply(problem, state, action)
+    except NotApplied:
+        predicted = None
+    try:
+        after = simulator.step(action, strict=True).state
+    except PreconditionError:
+        assert predicted is None, f"the rules apply {A.describe(action)} in {state}, pyRDDLGym does not"
+        return False
+    assert predicted is not None, f"pyRDDLGym applies {A.describe(action)} in {state}, the rules do not"
+    assert (predicted.working_shelf, predicted.held_can) == (after.working_shelf, after.held_can)
+    assert np.allclose([predicted.arm_x, predicted.arm_y], [after.arm_x, after.arm_y], rtol=0, atol=1e-12)
+    for can, place in after.cans.items():
+        mine = predicted.cans[can]
+        assert mine.shelf == place.shelf and abs(mine.x - place.x) < 1e-12 and abs(mine.y - place.y) < 1e-12
+    return True
+
+
 @pytest.mark.parametrize("instance", [1, 3, DATA / "tight_3x3.rddl", DATA / "rearrange_3x3.rddl", "generated"])
 def test_the_rules_apply_each_action_exactly_as_the_strict_simulator(instance, tmp_path):
     if instance == "generated":
@@ -59,23 +81,28 @@ def test_the_rules_apply_each_action_exactly_as_the_strict_simulator(instance, t
     applied = rejected = grasps = 0
     for _ in range(600):
         state = simulator.state
-        action = random_action(problem, state, rng)
-        try:
-            predicted = apply(problem, state, action)
-        except NotApplied:
-            predicted = None
-        try:
-            after = simulator.step(action, strict=True).state
-        except PreconditionError:
-            assert predicted is None, f"the rules apply {A.describe(action)} in {state}, pyRDDLGym does not"
+        if same_step(problem, simulator, random_action(problem, state, rng)):
+            applied += 1
+            grasps += simulator.state.held_can is not None and state.held_can is None
+        else:
             rejected += 1
-            continue
-        assert predicted is not None, f"pyRDDLGym applies {A.describe(action)} in {state}, the rules do not"
-        assert (predicted.working_shelf, predicted.held_can) == (after.working_shelf, after.held_can)
-        assert np.allclose([predicted.arm_x, predicted.arm_y], [after.arm_x, after.arm_y], rtol=0, atol=1e-12)
-        for can, place in after.cans.items():
-            mine = predicted.cans[can]
-            assert mine.shelf == place.shelf and abs(mine.x - place.x) < 1e-12 and abs(mine.y - place.y) < 1e-12
-        applied += 1
-        grasps += after.held_can is not None and state.held_can is None
     assert applied > 100 and rejected > 50 and grasps >= 2  # both outcomes, and grasps, were exercised
+
+
+@pytest.mark.parametrize("held", [None, "c0"])
+def test_a_tip_a_rounding_error_in_front_of_the_shelf_is_on_it_for_the_rules_as_for_the_domain(instance0, held):
+    # Validation accepts a tip down to MIN_Y - 1e-9; the domain tests the safe position halfway to SAFE_POSITION_Y.
+    initial = instance0.initial
+    c0 = replace(initial.cans["c0"], shelf="s1" if held is None else None, y=0.5)  # within EPSILON of the tip
+    start = replace(initial, arm_x=2.0, arm_y=instance0.bounds.y0 - 1e-10, held_can=held, cans=dict(initial.cans, c0=c0))
+    assert not instance0.in_safe_position(start.arm_y)
+    actions = [A.extend(), A.retract(), A.move(dy=0.25), A.move(dx=1.0), A.change_shelf("s1", "s2")]
+    actions += [A.put_down("c0")] if held else [A.pick_up("c0")]
+    outcomes = {}
+    for action in actions:
+        simulator = Simulator(instance0)
+        simulator.set_state(start)
+        outcomes[A.describe(action)] = same_step(instance0, simulator, action)
+    assert outcomes["retract-off-shelf"] and outcomes["move(0, 0.25)"]
+    assert not outcomes["extend-to-shelf"] and not outcomes["change-shelf(s1, s2)"]
+    assert outcomes["put-down(c0)" if held else "pick-up(c0)"]

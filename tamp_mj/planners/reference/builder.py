@@ -54,7 +54,7 @@ class PlanBuilder:
 
     def to_safe_position(self) -> None:
         """Retracts the arm unless it is already off the shelves."""
-        if self.state.arm_y >= self.problem.bounds.y0:
+        if not self.problem.in_safe_position(self.state.arm_y):
             self.do(A.retract())
 
     def to_shelf(self, shelf: str) -> None:
@@ -71,7 +71,7 @@ class PlanBuilder:
 
     def on_shelf(self, shelf: str) -> bool:
         """Whether the arm is already extended onto `shelf`."""
-        return self.state.working_shelf == shelf and self.state.arm_y >= self.problem.bounds.y0
+        return self.state.working_shelf == shelf and not self.problem.in_safe_position(self.state.arm_y)
 
     def in_front_of(self, can: str, arm_x: float) -> bool:
         """Whether the arm's x is good for picking `can`: exactly `arm_x`, or anywhere safely over the can when tolerant."""

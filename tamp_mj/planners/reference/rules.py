@@ -59,7 +59,7 @@ def _move(problem: Problem, state: SymbolicState, dx: float, dy: float) -> Symbo
     dx_applied = x_next - xa
     break_y = False
     if dy != 0.0:
-        break_y = ya < bounds.y0 or ya + dy < bounds.y0 or ya + dy > bounds.y1
+        break_y = problem.in_safe_position(ya) or ya + dy < bounds.y0 or ya + dy > bounds.y1
         if held is not None:
             break_y = break_y or hy + dy + hh > bounds.y1
         for ox, oy, ow, oh in others:
@@ -84,7 +84,7 @@ def _move(problem: Problem, state: SymbolicState, dx: float, dy: float) -> Symbo
 
 def _extend(problem: Problem, state: SymbolicState) -> SymbolicState:
     bounds = problem.bounds
-    if not state.arm_y < bounds.y0:
+    if not problem.in_safe_position(state.arm_y):
         raise NotApplied("extend-conditions: the arm is not in the safe position")
     held, cans = state.held_can, state.cans
     if held is not None:
@@ -100,7 +100,7 @@ def _extend(problem: Problem, state: SymbolicState) -> SymbolicState:
 
 
 def _retract(problem: Problem, state: SymbolicState) -> SymbolicState:
-    if state.arm_y < problem.bounds.y0:
+    if problem.in_safe_position(state.arm_y):
         raise NotApplied("retract-conditions: the arm is already in the safe position")
     held, cans = state.held_can, state.cans
     if held is not None:
@@ -142,7 +142,7 @@ def pick_up_blocker(problem: Problem, state: SymbolicState, can: str, arm_x: flo
 def _pick_up(problem: Problem, state: SymbolicState, can: str) -> SymbolicState:
     if state.held_can is not None:
         raise NotApplied("pick-up-conditions: the arm already holds a can")
-    if state.arm_y < problem.bounds.y0:
+    if problem.in_safe_position(state.arm_y):
         raise NotApplied("pick-up-conditions: the arm is in the safe position")
     if state.cans[can].shelf != state.working_shelf:
         raise NotApplied(f"pick-up-conditions: {can} is not on the working shelf")
@@ -157,7 +157,7 @@ def _pick_up(problem: Problem, state: SymbolicState, can: str) -> SymbolicState:
 def _put_down(problem: Problem, state: SymbolicState, can: str) -> SymbolicState:
     if state.held_can != can:
         raise NotApplied(f"put-down-conditions: the arm does not hold {can}")
-    if state.arm_y < problem.bounds.y0:
+    if problem.in_safe_position(state.arm_y):
         raise NotApplied("put-down-conditions: the arm is in the safe position")
     place = state.cans[can]
     return replace(state, held_can=None, cans={**state.cans, can: CanState(state.working_shelf, place.x, place.y)})
@@ -166,7 +166,7 @@ def _put_down(problem: Problem, state: SymbolicState, can: str) -> SymbolicState
 def _change_shelf(problem: Problem, state: SymbolicState, source: str, target: str) -> SymbolicState:
     if state.working_shelf != source or source == target:
         raise NotApplied(f"change-shelf-conditions: {source} is not the working shelf or is {target}")
-    if not state.arm_y < problem.bounds.y0:
+    if not problem.in_safe_position(state.arm_y):
         raise NotApplied("change-shelf-conditions: the arm is not in the safe position")
     return replace(state, working_shelf=target)
 
