@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import secrets
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +14,7 @@ import numpy as np
 
 from tamp_mj.errors import InstanceError, TampError, UsageError
 from tamp_mj.geometry import Rect, footprint
+from tamp_mj.instance_file import EPSILON, SAFE_POSITION_Y, PlacedCan, instance_rddl
 from tamp_mj.problem import load_problem
 
 # Cans are placed at least this far apart (RDDL units) unless a spec asks for
@@ -88,8 +91,10 @@ def check_spec(seed: int, spec: GeneratorSpec) -> None:
 
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         refuse("seed", f"must be a non-negative integer, got {seed}")
-    if spec.n_shelves < 2 or spec.n_cans < 2:
-        refuse("n_shelves", "needs at least two shelves and two cans, or the instance starts at its goal")
+    if spec.n_shelves < 2:
+        refuse("n_shelves", f"needs at least two shelves, or the instance starts at its goal, got {spec.n_shelves}")
+    if spec.n_cans < 2:
+        refuse("n_cans", f"needs at least two cans, or the instance starts at its goal, got {spec.n_cans}")
     sizes = {"shelf_size": spec.shelf_extent, "can_size": spec.can_size, "arm_width": (spec.arm_width,)}
     if spec.can_depth is not None:
         sizes["can_depth"] = spec.can_depth
@@ -105,8 +110,20 @@ def check_spec(seed: int, spec: GeneratorSpec) -> None:
     if spec.arm_width > width:
         refuse("arm_width", f"{spec.arm_width} is wider than the shelf ({width})")
     deepest = spec.can_size[1] if spec.can_depth is None else spec.can_depth[1]
+    depth_field = "can_depth" if spec.can_depth is not None else "can_size"
     if spec.can_size[1] > width or deepest > depth:
-        refuse("can_size", f"cans up to {spec.can_size[1]} x {deepest} do not fit on a {width} x {depth} shelf")
+        field = "can_size" if spec.can_size[1] > width else depth_field
+        refuse(field, f"cans up to {spec.can_size[1]} x {deepest} do not fit on a {width} x {depth} shelf")
+    # validation.py: a can held in the safe position must stay clear of the shelves, which start at
+    # y = 0; sides are drawn in hundredths, so the deepest can drawn is `deepest` rounded.
+    drawn = round(deepest, 2)
+    if not SAFE_POSITION_Y + EPSILON + drawn < 0.0:
+        shown = f"{deepest:g}" if drawn == deepest else f"{deepest:g}, drawn in hundredths as {drawn:g}"
+        refuse(
+            depth_field,
+            f"cans must be less than {-SAFE_POSITION_Y - EPSILON:g} deep, got up to {shown}: a can held in the safe "
+            f"position (SAFE_POSITION_Y = {SAFE_POSITION_Y}, EPSILON = {EPSILON}) would reach onto the shelves",
+        )
     if not (math.isfinite(spec.clearance) and spec.clearance >= 0):
         refuse("clearance", f"must be zero or more, got {spec.clearance}")
     for field in ("edges", "touching"):
@@ -122,6 +139,14 @@ def _reachable_x(spec: GeneratorSpec, size_x: float) -> tuple[float, float]:
     """The range of a can's x from which the arm, inside the shelf, has its centre line over the can."""
     width, half_arm = spec.shelf_extent[0], 0.5 * spec.arm_width
     return max(0.0, half_arm - size_x), min(width - size_x, width - half_arm)
+
+
+def _leftmost_x(spec: GeneratorSpec, size_x: float) -> float:
+    """The least x, in hundredths, from which the arm at the shelf's left wall has its centre line over the can."""
+    low_x, _ = _reachable_x(spec, size_x)
+    x = round(low_x, 2)
+    # Rounding may take the can's right edge a rounding error short of the centre line.
+    return x if x + size_x >= 0.5 * spec.arm_width else round(x + 0.01, 2)
 
 
 def _place(spec: GeneratorSpec, rng: np.random.Generator, size: tuple[float, float], neighbours: list[Rect]) -> tuple[float, float]:
@@ -144,7 +169,7 @@ def _place(spec: GeneratorSpec, rng: np.random.Generator, size: tuple[float, flo
         x, y = round(x, 2), round(y, 2)
     if spec.edges:
         if rng.random() < spec.edges:
-            x = low_x if rng.random() < 0.5 else round(high_x, 2)
+            x = _leftmost_x(spec, size_x) if rng.random() < 0.5 else round(high_x, 2)
         if rng.random() < spec.edges:
             y = 0.0 if rng.random() < 0.5 else round(high_y, 2)
     return x, y
@@ -185,64 +210,46 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
 def instance_text(seed: int, spec: GeneratorSpec) -> str:
     """The RDDL text of the random instance for `seed`."""
     check_spec(seed, spec)
-    rng = np.random.default_rng(seed)
-    placed = _can_footprints(spec, rng)
-    shelves = [f"s{i + 1}" for i in range(spec.n_shelves)]
-    cans = [f"c{i}" for i in range(spec.n_cans)]
-    width, depth = spec.shelf_extent
-    sizes = "\n".join(
-        f"        SIZE_X_c({c}) = {r.x1 - r.x0:.2f}; SIZE_Y_c({c}) = {r.y1 - r.y0:.2f};" for c, (_, r) in zip(cans, placed)
+    placed = _can_footprints(spec, np.random.default_rng(seed))
+    # A side is drawn in hundredths; x1 - x0 gives it back up to a rounding error.
+    cans = [PlacedCan(s, r.x0, r.y0, round(r.x1 - r.x0, 2), round(r.y1 - r.y0, 2)) for s, r in placed]
+    return instance_rddl(
+        f"gen_{seed}_{spec.n_shelves}s{spec.n_cans}c", cans, spec.n_shelves, spec.shelf_extent, spec.arm_width,
+        horizon=spec.horizon,
+        comment=f"can_storage instance generated by tamp_mj.generator (seed {seed}): {spec.n_cans} cans on {spec.n_shelves} shelves.",
     )
-    cans_init = "\n".join(
-        f"        on-shelf({c}, {shelves[s]}) = true; x_position_c({c}) = {r.x0}; y_position_c({c}) = {r.y0};"
-        for c, (s, r) in zip(cans, placed)
-    )
-    name = f"gen_{seed}_{spec.n_shelves}s{spec.n_cans}c"
-    return f"""// can_storage instance generated by tamp_mj.generator (seed {seed}): {spec.n_cans} cans on {spec.n_shelves} shelves.
-
-non-fluents {name}_nf {{
-    domain = can_storage;
-    objects {{
-        shelf : {{{", ".join(shelves)}}};
-        can : {{{", ".join(cans)}}};
-    }};
-    non-fluents {{
-        MIN_X = 0.0; MAX_X = {width}; MIN_Y = 0.0; MAX_Y = {depth};
-        SIZE_X_a = {spec.arm_width}; EPSILON = 1.0; SAFE_POSITION_Y = -5.0;
-{sizes}
-    }};
-}}
-
-instance {name} {{
-    domain = can_storage;
-    non-fluents = {name}_nf;
-    init-state {{
-        working-shelf(s1) = true;
-        x_position_a = 0.0; y_position_a = -5.0;
-{cans_init}
-    }};
-    // The domain resolves concurrent actions itself; see instance0.rddl.
-    max-nondef-actions = pos-inf;
-    horizon = {spec.horizon};
-    discount = 0.99;
-}}
-"""
 
 
 def generate_instance(seed: int, path: str | Path, spec: GeneratorSpec = GeneratorSpec()) -> Path:
     """Writes the random instance for `seed` to `path`, checks that it loads, and returns the path.
 
-    InstanceError (field `out`) if the file cannot be written; nothing is written if the spec is refused."""
+    InstanceError (field `out`) if the file cannot be written. Nothing is written if the spec is
+    refused or the instance does not load: it is written beside `path` first and moved there once loaded."""
     path = Path(path)
     text = instance_text(seed, spec)
     if path.is_dir():
         raise InstanceError(path, "out", f"{path} is a directory; give the path of the .rddl file to write")
+    draft = path.with_name(f".{path.name}.{secrets.token_hex(4)}.rddl")
     try:
-        path.write_text(text)
-    except OSError as error:
-        raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
-    load_problem(path)
+        try:
+            draft.write_text(text)
+        except OSError as error:
+            raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
+        try:
+            load_problem(draft)
+        except InstanceError as error:
+            raise InstanceError(path, error.field, error.reason) from error
+        try:
+            os.replace(draft, path)
+        except OSError as error:
+            raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
+    finally:
+        draft.unlink(missing_ok=True)
     return path
+
+
+OPTION_OF_FIELD = {"n_shelves": "shelves", "n_cans": "cans"}
+"""The command-line option that sets each GeneratorSpec field whose name differs from it."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -288,7 +295,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(generate_instance(args.seed, args.out, spec))
     except InstanceError as error:
-        print(f"error: {error.field}: {error.reason}", file=sys.stderr)
+        print(f"error: {OPTION_OF_FIELD.get(error.field, error.field)}: {error.reason}", file=sys.stderr)
         return 2
     except TampError as error:
         print(f"error: {error}", file=sys.stderr)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from tamp_mj import InstanceError, load_problem
-from tamp_mj.generator import GeneratorSpec, generate_instance, instance_text, main
+from tamp_mj.generator import SPACE, GeneratorSpec, generate_instance, instance_text, main
 from tamp_mj.geometry import Rect
 
 
@@ -127,6 +128,11 @@ def test_cans_narrower_than_the_arm_stand_where_the_arm_can_centre_on_them(tmp_p
     (GeneratorSpec(clearance=-1.0), "clearance"),
     (GeneratorSpec(edges=1.5), "edges"),
     (GeneratorSpec(touching=0.5), "touching"),
+    (GeneratorSpec(n_cans=1), "n_cans"),
+    (GeneratorSpec(can_size=(4.0, 4.5)), "can_size"),
+    (GeneratorSpec(can_size=(1.0, 3.999)), "can_size"),  # drawn in hundredths: up to 4.00 deep
+    (GeneratorSpec(can_size=(0.5, 1.0), can_depth=(3.0, 4.5)), "can_depth"),
+    (GeneratorSpec(shelf_size=(10.0, 3.0), can_size=(0.5, 1.0), can_depth=(2.0, 3.5)), "can_depth"),
 ])
 def test_an_impossible_spec_is_an_instance_error_naming_the_field(spec, field, tmp_path):
     with pytest.raises(InstanceError) as refused:
@@ -145,6 +151,10 @@ def test_an_impossible_spec_is_an_instance_error_naming_the_field(spec, field, t
     (["--shelf-size", "inf"], "shelf_size"),
     (["--shelf-size", "10", "5", "3"], "shelf_size"),
     (["--edges", "2"], "edges"),
+    (["--cans", "1"], "cans"),
+    (["--shelves", "1"], "shelves"),
+    (["--can-size", "4", "4.5", "--cans", "2"], "can_size"),
+    (["--can-depth", "4", "4.5"], "can_depth"),
 ])
 def test_the_generator_command_answers_a_bad_option_in_one_line_naming_it(args, field, tmp_path, capsys):
     out = tmp_path / "g.rddl"
@@ -172,3 +182,23 @@ def test_the_generator_module_prints_no_traceback_for_a_negative_seed(tmp_path):
         cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True, timeout=60,
     )
     assert done.returncode == 2 and done.stderr.strip() == "error: seed: must be a non-negative integer, got -1"
+
+
+def test_an_instance_that_does_not_load_is_not_written_and_leaves_the_old_file_as_it_was(tmp_path, monkeypatch):
+    out = tmp_path / "g.rddl"
+    out.write_text("the old file")
+    broken = instance_text(0, GeneratorSpec()).replace("EPSILON = 1.0", "EPSILON = -1.0")
+    monkeypatch.setattr("tamp_mj.generator.instance_text", lambda seed, spec: broken)
+    with pytest.raises(InstanceError) as refused:
+        generate_instance(0, out)
+    assert (refused.value.path, refused.value.field) == (out, "EPSILON")
+    assert [p.name for p in tmp_path.iterdir()] == ["g.rddl"] and out.read_text() == "the old file"
+
+
+def test_every_can_of_the_legal_space_is_placed_in_hundredths():
+    # "arm 2" seeds 15 and 17 once wrote a can's x at the arm's reach unrounded (0.31000000000000005).
+    for region, spec in SPACE.items():
+        for seed in range(20):
+            text = instance_text(seed, spec)
+            for value in re.findall(r"_position_c\(c\d+\) = ([^;]+);", text):
+                assert float(value) == round(float(value), 2), (region, seed, value)
