@@ -9,6 +9,7 @@ import numpy as np
 import pyRDDLGym
 import pytest
 
+from layouts import write_instance
 from tamp_mj import PlanningError, load_problem
 from tamp_mj import actions as A
 from tamp_mj.generator import GeneratorSpec, generate_instance
@@ -99,16 +100,19 @@ def test_plans_are_readable(instance0):
     ]
 
 
-@pytest.mark.parametrize("instance", [0, 1, 3])
-def test_replanning_after_every_step_takes_no_more_steps_than_the_plan(instance):
+@pytest.mark.parametrize("instance, length, replanned", [
+    (0, 8, 8), (1, 18, 18), (3, 18, 18), (DATA / "rearrange_3x3.rddl", 34, 32),
+], ids=["instance 0", "instance 1", "instance 3", "tight rearrange_3x3"])
+def test_replanning_after_every_step_takes_no_more_steps_than_the_plan(instance, length, replanned):
+    # The paper's instances keep their plan's length; on rearrange_3x3 a plan made mid-way is shorter than the rest of the first.
     problem = load_problem(instance)
     sim = Simulator(problem)
-    length = len(reference_plan(problem))
+    assert len(reference_plan(problem)) == length
     for step in range(length):
         transition = sim.step(reference_plan(problem, sim.state)[0], strict=True)
         if transition.goal_reached:
             break
-    assert transition.goal_reached and step + 1 == length
+    assert transition.goal_reached and step + 1 == replanned
 
 
 @pytest.mark.parametrize("instance", [0, 3])
@@ -195,51 +199,33 @@ def test_a_huge_shelf_is_planned_on_like_a_small_one(tmp_path):
     assert rewards_in_pyrddlgym(problem, reference_plan(problem))[-1] == 1.0
 
 
-def write_instance(path, size, arm, cans):
-    """An instance with square shelves of `size`, an arm `arm` wide and cans (name, shelf, x, y, size_x, size_y)."""
-    shelves = sorted({c[1] for c in cans} | {"s1", "s2"})
-    path.write_text(f"""
-non-fluents nf {{ domain = can_storage; objects {{ shelf : {{{", ".join(shelves)}}}; can : {{{", ".join(c[0] for c in cans)}}}; }};
-  non-fluents {{ MIN_X = 0.0; MAX_X = {size}; MIN_Y = 0.0; MAX_Y = {size}; SIZE_X_a = {arm}; EPSILON = 1.0; SAFE_POSITION_Y = -5.0;
-  {" ".join(f"SIZE_X_c({c[0]}) = {c[4]}; SIZE_Y_c({c[0]}) = {c[5]};" for c in cans)} }}; }}
-instance inst {{ domain = can_storage; non-fluents = nf; init-state {{ working-shelf(s1) = true; x_position_a = 0.0; y_position_a = -5.0;
-  {" ".join(f"on-shelf({c[0]}, {c[1]}) = true; x_position_c({c[0]}) = {c[2]}; y_position_c({c[0]}) = {c[3]};" for c in cans)} }};
-  max-nondef-actions = pos-inf; horizon = 200; discount = 0.99; }}
-""")
-    return path
-
-
 def test_two_cans_that_fit_on_a_shelf_neither_side_by_side_nor_one_behind_the_other_have_no_plan(tmp_path):
-    path = write_instance(tmp_path / "i.rddl", 3.0, 1.0, [("c0", "s1", 0.0, 0.0, 1.6, 1.6), ("c1", "s2", 1.0, 1.0, 1.6, 1.6)])
+    path = write_instance(tmp_path / "i.rddl", [(0, 0.0, 0.0, 1.6, 1.6), (1, 1.0, 1.0, 1.6, 1.6)], size=(3.0, 3.0))
     with pytest.raises(PlanningError, match=r"no plan exists: c0 \(1.6 x 1.6\) and c1 \(1.6 x 1.6\) fit on a 3 x 3 shelf neither side by side"):
         reference_plan(load_problem(path))
 
 
 def test_cans_the_arm_can_never_pick_up_on_two_shelves_have_no_plan(tmp_path):
     # A 2-wide arm's centre line never comes nearer a wall than 1: a 0.5-wide can in a corner stays there.
-    path = write_instance(tmp_path / "i.rddl", 5.0, 2.0, [("c0", "s1", 0.0, 0.0, 0.5, 0.5), ("c1", "s2", 4.5, 4.5, 0.5, 0.5)])
+    path = write_instance(tmp_path / "i.rddl", [(0, 0.0, 0.0, 0.5, 0.5), (1, 4.5, 4.5, 0.5, 0.5)], size=(5.0, 5.0), arm=2.0)
     with pytest.raises(PlanningError, match=r"no plan exists: not on s1: c1 on s2 can never be picked up.*not on s2: c0 on s1"):
         reference_plan(load_problem(path))
 
 
-def test_an_instance_the_proofs_miss_ends_with_the_search_named_in_the_message(tmp_path):
+@pytest.mark.parametrize("budget, ending", [
+    (20, "no plan found within the search budget of 20 expansions (option search_budget); "),
+    (100, "no plan found: the search tried every arrangement it reaches over its candidate places (37 states) "
+          "before its budget of 100 ran out; "),
+], ids=["budget spent", "arrangements exhausted"])
+def test_an_instance_the_proofs_miss_ends_with_the_search_named_in_the_message(tmp_path, budget, ending):
     # Three 1.1 x 0.9 cans on 2 x 2 shelves: no two fit side by side, three do not fit one behind the other.
-    cans = [("c0", "s1", 0.0, 0.0, 1.1, 0.9), ("c1", "s1", 0.0, 1.0, 1.1, 0.9), ("c2", "s2", 0.5, 0.5, 1.1, 0.9)]
-    problem = load_problem(write_instance(tmp_path / "i.rddl", 2.0, 0.5, cans))
+    cans = [(0, 0.0, 0.0, 1.1, 0.9), (0, 0.0, 1.0, 1.1, 0.9), (1, 0.5, 0.5, 1.1, 0.9)]
+    problem = load_problem(write_instance(tmp_path / "i.rddl", cans, size=(2.0, 2.0), arm=0.5))
     with pytest.raises(PlanningError, match="search") as raised:
-        reference_plan(problem, search_budget=20)
-    assert "no plan found within the search budget of 20 expansions" in str(raised.value) or "every arrangement" in str(raised.value)
-
-
-def test_replanning_after_every_step_of_a_tight_instance_takes_no_more_steps():
-    problem = load_problem(DATA / "rearrange_3x3.rddl")
-    sim = Simulator(problem)
-    length = len(reference_plan(problem))
-    for step in range(length):
-        transition = sim.step(reference_plan(problem, sim.state)[0], strict=True)
-        if transition.goal_reached:
-            break
-    assert transition.goal_reached and step + 1 <= length
+        reference_plan(problem, search_budget=budget)
+    assert ending in str(raised.value)
+    assert str(raised.value).endswith("s1: no place for c0 on s1 leaves room for the 2 can(s) still to come; "
+                                      "s2: no place for c2 on s2 leaves room for the 2 can(s) still to come")
 
 
 def test_the_search_budget_is_an_option_of_the_planner(instance0):
