@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from itertools import combinations
 
+from tamp_mj.planners.reference.reach import grasp_range
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -49,13 +50,11 @@ def never_picked_up(problem: Problem, state: SymbolicState, can: str) -> str | N
     place = state.cans[can]
     if place.shelf is None:
         return None
-    size_x, _ = problem.can_sizes[can]
-    bounds, width = problem.bounds, problem.arm_width
-    low = max(bounds.x0, place.x - 0.5 * width, bounds.x0 - 0.5 * (width - size_x))
-    high = min(bounds.x1 - width, place.x + size_x - 0.5 * width, bounds.x1 - 0.5 * (width + size_x))
+    low, high = grasp_range(problem, can, place)
     if low > high:
+        size_x, _ = problem.can_sizes[can]
         return (
-            f"can never be picked up: the centre line of the {width:g}-wide arm cannot cross "
+            f"can never be picked up: the centre line of the {problem.arm_width:g}-wide arm cannot cross "
             f"[{place.x:g}, {place.x + size_x:g}] with the centred can inside the shelf"
         )
     return None

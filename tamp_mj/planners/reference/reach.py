@@ -15,7 +15,7 @@ import numpy as np
 
 from tamp_mj.planners.reference.rules import pick_up_blocker
 from tamp_mj.problem import Problem
-from tamp_mj.symbolic_state import SymbolicState
+from tamp_mj.symbolic_state import CanState, SymbolicState
 
 CLEARANCE = 0.5
 """Preferred gap (RDDL units) between a placed can and its neighbours: the domain lets cans touch,
@@ -126,13 +126,22 @@ def grasp_blocker(problem: Problem, state: SymbolicState, can: str, arm_x: float
     return None
 
 
-def grasp_x(problem: Problem, state: SymbolicState, can: str) -> float | None:
-    """The arm's x, nearest the can's centre, from which `can` can be picked up from the front and carried off (None if none)."""
-    place = state.cans[can]
+def grasp_range(problem: Problem, can: str, place: CanState) -> tuple[float, float]:
+    """The arm's x range (low, high) in which the arm stays on the shelf, its centre line crosses `can`
+    standing at `place`, and the can centred on it stays inside the shelf; empty when low > high."""
     size_x, _ = problem.can_sizes[can]
     bounds, width = problem.bounds, problem.arm_width
     low = max(bounds.x0, place.x - 0.5 * width, bounds.x0 - 0.5 * (width - size_x))
     high = min(bounds.x1 - width, place.x + size_x - 0.5 * width, bounds.x1 - 0.5 * (width + size_x))
+    return low, high
+
+
+def grasp_x(problem: Problem, state: SymbolicState, can: str) -> float | None:
+    """The arm's x, nearest the can's centre, from which `can` can be picked up from the front and carried off (None if none)."""
+    place = state.cans[can]
+    size_x, _ = problem.can_sizes[can]
+    width = problem.arm_width
+    low, high = grasp_range(problem, can, place)
     if low > high:
         return None
     centred = min(max(place.x + 0.5 * size_x - 0.5 * width, low), high)
