@@ -44,14 +44,22 @@ def main() -> None:
         print(f"generator seed 0, 2 shelves, 5 cans; medians of {args.runs} runs\n")
         print("| shelf | area | plan ms | ms per 1000 units of area | plan steps |")
         print("|---|---:|---:|---:|---:|")
+        failures = []
         for size in SIZES:
             spec = GeneratorSpec(n_shelves=2, n_cans=5, shelf_size=size)
             problem = load_problem(generate_instance(0, Path(folder) / "area.rddl", spec))
-            ms, steps = plan_ms(problem, args.runs)
+            try:
+                ms, steps = plan_ms(problem, args.runs)
+            except PlanningError as error:
+                failures.append(f"{size:g} x {size:g}: {error}")
+                print(f"| {size:g} x {size:g} | {size * size:,.0f} | no plan | - | - |")
+                continue
             print(f"| {size:g} x {size:g} | {size * size:,.0f} | {ms:.0f} | {1000 * ms / (size * size):.3g} | {steps} |")
+        _print_failures(failures)
         print(f"\ngenerator's 10 x 10 shelves, seeds 0..{args.seeds - 1}; per seed the median of {args.runs} runs\n")
         print("| shelves x cans | solved | plan ms, median | plan ms, max | plan steps, median |")
         print("|---|---:|---:|---:|---:|")
+        failures = []
         for shelves, cans in CROWDED:
             times, lengths = [], []
             for seed in range(args.seeds):
@@ -60,12 +68,22 @@ def main() -> None:
                 try:
                     ms, steps = plan_ms(problem, args.runs)
                 except PlanningError as error:
-                    print(f"seed {seed}: {error}")
+                    failures.append(f"{shelves} x {cans}, seed {seed}: {error}")
                     continue
                 times.append(ms)
                 lengths.append(steps)
+            if not times:
+                print(f"| {shelves} x {cans} | 0/{args.seeds} | - | - | - |")
+                continue
             print(f"| {shelves} x {cans} | {len(times)}/{args.seeds} | {statistics.median(times):.0f} | {max(times):.0f} | "
                   f"{statistics.median(lengths):.0f} |")
+        _print_failures(failures)
+
+
+def _print_failures(failures: list[str]) -> None:
+    """The planning errors behind a table's missing rows, printed after the table."""
+    if failures:
+        print("\nno plan:\n" + "\n".join(f"  {line}" for line in failures))
 
 
 if __name__ == "__main__":
