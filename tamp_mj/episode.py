@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import enum
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Mapping, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from tamp_mj.abstraction import FluentValues, read_fluents, state_of
 from tamp_mj.actions import Action
@@ -55,6 +56,9 @@ class World(Protocol):
     def state(self) -> SymbolicState:
         """The state to plan from now (StateError if the world is in no symbolic state)."""
 
+    def recheck(self, step: WorldStep) -> WorldStep:
+        """The last step as the world judges it now: inconsistent if the world has since disagreed with its prediction."""
+
     def fluents(self) -> FluentValues:
         """The grounded state fluents the world shows now, in RDDL notation."""
 
@@ -91,6 +95,10 @@ class SimulatorWorld:
     def state(self) -> SymbolicState:
         """The simulator's state."""
         return self.simulator.state
+
+    def recheck(self, step: WorldStep) -> WorldStep:
+        """The step unchanged: the exact dynamics never disagree with themselves."""
+        return step
 
     def fluents(self) -> FluentValues:
         """Every grounded state fluent of the domain now."""
@@ -142,12 +150,20 @@ class ExecutorWorld:
             return self.executor.simulator.state
         return self.executor.resync()
 
+    def recheck(self, step: WorldStep) -> WorldStep:
+        """The step with the disagreements physics shows since it was checked (a can pushed before replanning), if any.
+
+        The executor's record of the step is the verdict, whether `state()` or this call found them."""
+        self.executor.recheck()
+        record = self.executor.records[step.index]
+        return step if record is step.record else replace(step, consistent=record.consistent, record=record)
+
     def fluents(self) -> FluentValues:
         """The fluents physics shows, read through the abstraction."""
         return read_fluents(self.scene, self.executor.data)
 
 
-def state_fluents(problem: Problem, subs: Any) -> FluentValues:
+def state_fluents(problem: Problem, subs: Mapping[str, ArrayLike]) -> FluentValues:
     """The domain's grounded state fluents, named in RDDL notation ('on-shelf(c0, s1)'), from pyRDDLGym's lifted arrays."""
     model = problem.model
     values: FluentValues = {}
@@ -225,13 +241,16 @@ def run_episode(
     stop_at_mismatch: bool = False,
     on_step: Callable[[WorldStep], None] | None = None,
     on_replan: Callable[[int], None] | None = None,
+    on_late: Callable[[WorldStep], None] | None = None,
 ) -> Episode:
     """Plans from the world's state, executes (replanning every `replan` steps, once if None) and stops with a reason.
 
     Stops at the goal, at the horizon, when an open-loop plan ends or a plan is empty, at the first
-    mirror disagreement if asked, when physics is in no symbolic state to replan from, and, with
-    the steps so far kept, when the planner fails (PlanningError, PreconditionError) or physics
-    blows up (PhysicsError)."""
+    mirror disagreement if asked (one found when reading the state to replan from included), when
+    physics is in no symbolic state to replan from, and, with the steps so far kept, when the
+    planner fails (PlanningError, PreconditionError) or physics blows up (PhysicsError). A step
+    found inconsistent only when replanning replaces its earlier verdict in the episode, and is
+    handed to `on_late`."""
     episode = Episode()
     state = world.state()
     while len(episode.steps) < horizon:
@@ -262,10 +281,21 @@ def run_episode(
             return episode
         if len(episode.steps) >= horizon:
             break
+        no_state: StateError | None = None
         try:
             state = world.state()
         except StateError as error:
-            return _stopped(episode, Stop.NO_STATE, f"cannot replan: physics is in no symbolic state ({error})")
+            no_state = error
+        # Reading the state may have shown physics disagreeing with the last step after its check.
+        last = world.recheck(episode.steps[-1])
+        if last is not episode.steps[-1]:
+            episode.steps[-1] = last
+            if on_late is not None:
+                on_late(last)
+            if stop_at_mismatch and not last.consistent:
+                return _stopped(episode, Stop.MISMATCH, "the mirror disagreed before replanning (on_mismatch=stop)")
+        if no_state is not None:
+            return _stopped(episode, Stop.NO_STATE, f"cannot replan: physics is in no symbolic state ({no_state})")
         if on_replan is not None:
             on_replan(len(episode.steps))
     return _stopped(episode, Stop.HORIZON, f"the horizon ({horizon} steps) was reached")

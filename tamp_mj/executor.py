@@ -82,6 +82,7 @@ class StepRecord:
     predicted: FluentValues
     physical: FluentValues
     mismatches: tuple[Mismatch, ...]
+    """Every disagreement: after each part of a concurrent step, after the step, and before replanning."""
     settled: bool
     sim_seconds: float
     goal_reached: bool
@@ -192,27 +193,36 @@ class Executor:
         """The symbolic state physics is in (StateError if none)."""
         return read_state(self.scene, self.data)
 
+    def recheck(self) -> tuple[Mismatch, ...]:
+        """Disagreements between physics now and the last step's prediction that the step's check did not see.
+
+        A can pushed after the step was checked is one: it is returned with when='before replanning',
+        and the executor's record of that step is replaced by one that lists it, so `records` (and a
+        second recheck) count it once."""
+        if not self.records:
+            return ()
+        last = self.records[-1]
+        known = {m.fluent for m in last.mismatches}
+        found = compare(last.step, last.predicted, read_fluents(self.scene, self.data))
+        late = tuple(replace(m, when="before replanning") for m in found if m.fluent not in known)
+        if late:
+            self.records[-1] = replace(last, mismatches=last.mismatches + late)
+        return late
+
     def resync(self) -> SymbolicState:
         """Makes the prediction start from where physics is, for replanning; returns that state.
 
-        A fluent on which physics now disagrees with the last step's prediction (a can pushed after
-        the step was checked) is first added to that step's record, so no disagreement goes unreported.
-        Fluents on which the mirror agreed keep their predicted values: physics matches them within
-        tolerance, and an exact planner must not chase sub-millimetre servo noise (a tip 0.0005
-        units behind a can it touched would make it back off and realign). Every fluent on which
-        physics disagreed takes the physical value; StateError, and nothing changed, if the result
-        is no state of the domain."""
+        First `recheck`s, so that a disagreement the last step's check missed is in `records` before
+        anything else, even when the state is refused. Fluents on which the mirror agreed keep their
+        predicted values: physics matches them within tolerance, and an exact planner must not chase
+        sub-millimetre servo noise (a tip 0.0005 units behind a can it touched would make it back off
+        and realign). Every fluent on which physics disagreed takes the physical value; StateError,
+        and the prediction unchanged, if the result is no state of the domain."""
+        self.recheck()
         values = read_fluents(self.scene, self.data)
         if self.records:
             last = self.records[-1]
-            found = compare(last.step, last.predicted, values)
-            known = {m.fluent for m in last.mismatches}
-            late = tuple(replace(m, when="before replanning") for m in found if m.fluent not in known)
-            if late:
-                # The record is the object the caller already holds (its run's list): extending it in
-                # place is what makes the late disagreement count in that run's consistency.
-                object.__setattr__(last, "mismatches", last.mismatches + late)
-            disagreed = {m.fluent for m in found}
+            disagreed = {m.fluent for m in compare(last.step, last.predicted, values)}
             values = {name: (value if name in disagreed else last.predicted[name]) for name, value in values.items()}
         state = state_of(self.problem, values)
         self.simulator.set_state(state)

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 from tamp_mj.abstraction import read_fluents  # noqa: E402
 from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode  # noqa: E402
 from tamp_mj.errors import TampError, UsageError  # noqa: E402
-from tamp_mj.executor import Executor, StepRecord, consistency_rate  # noqa: E402
+from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate  # noqa: E402
 from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import schema_of  # noqa: E402
@@ -228,6 +228,7 @@ def execute(options: Options, log=print) -> RunResult:
         replan=options.replan,
         stop_at_mismatch=options.stop_at_mismatch,
         on_step=lambda step: log(_row(step.record)),
+        on_late=lambda step: log(_late_row(step.record)),
         on_replan=lambda steps: log(f"replanning from the physical state after step {steps - 1} ...", file=sys.stderr),
     )
     executor = world.executor
@@ -270,14 +271,24 @@ def _row(record: StepRecord) -> str:
     p = record.predicted
     shelf = next((k[len("working-shelf("):-1] for k, v in p.items() if k.startswith("working-shelf(") and v), "?")
     held = next((k[len("holding("):-1] for k, v in p.items() if k.startswith("holding(") and v), "-")
-    verdict = "agreed" if record.consistent else "DISAGREED: " + "; ".join(
-        f"{m.fluent} predicted {m.predicted:.3g} physics {m.physical:.3g}" if not isinstance(m.predicted, (bool, np.bool_))
-        else f"{m.fluent} predicted {bool(m.predicted)} physics {bool(m.physical)}"
-        for m in record.mismatches
-    )
+    verdict = "agreed" if record.consistent else f"DISAGREED: {_disagreements(record.mismatches)}"
     return (
         f"{record.step:>4}  {record.action:<24} {record.outcome:<22} {p['x_position_a']:>6.2f} {p['y_position_a']:>6.2f}  "
         f"{shelf:<6} {held:<8} {verdict}"
+    )
+
+
+def _late_row(record: StepRecord) -> str:
+    """The follow-up line of a step that physics disagreed with after its row was printed."""
+    late = [m for m in record.mismatches if m.when == "before replanning"]
+    return f"{record.step:>4}  {'(physics read again before replanning)':<78} DISAGREED: {_disagreements(late)}"
+
+
+def _disagreements(mismatches: Sequence[Mismatch]) -> str:
+    return "; ".join(
+        f"{m.fluent} predicted {m.predicted:.3g} physics {m.physical:.3g}" if not isinstance(m.predicted, (bool, np.bool_))
+        else f"{m.fluent} predicted {bool(m.predicted)} physics {bool(m.physical)}"
+        for m in mismatches
     )
 
 

@@ -10,7 +10,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import tamp_mj.envs  # noqa: F401  (registers the environments)
-from tamp_mj import load_problem
+from bumps import bumped_before_replanning
+from tamp_mj import episode, load_problem
 from tamp_mj import actions as A
 from tamp_mj.envs import CanStorageEnv, CanStoragePhysicsEnv
 from tamp_mj.envs.reward import potential
@@ -125,6 +126,16 @@ def test_the_physics_environment_driven_by_the_reference_plan_reaches_the_goal_w
     assert reward == 1.0
     values = dict(zip(env.observation_names, observation))
     assert len({s for c in env.problem.cans for s in env.problem.shelves if values[f"on-shelf({c}, {s})"]}) == 1
+
+
+def test_a_can_pushed_before_the_next_step_is_predicted_shows_in_that_steps_mirror_verdict(monkeypatch):
+    monkeypatch.setattr(episode, "Executor", bumped_before_replanning(3))
+    env = make(IDS[1], instance=0, booleans="discrete")
+    env.reset(seed=0)
+    verdicts = [env.step(env.actions.encode(action))[-1]["mirror"] for action in reference_plan(env.problem)[:3]]
+    assert [v["consistent"] for v in verdicts] == [True, True, False]
+    [late] = verdicts[2]["mismatches"]
+    assert late.startswith("step 2: x_position_c(c1): predicted 4.000") and late.endswith("(before replanning)")
 
 
 def test_physics_that_blows_up_truncates_the_episode_and_says_why(monkeypatch, tmp_path):

@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pytest
 
+from bumps import bumped_before_replanning
 from tamp_mj import PhysicsError, PlanningError
 from tamp_mj import actions as A
 from tamp_mj import run
@@ -21,6 +22,11 @@ HAND_PLAN = [A.extend(), A.move(2, 0), A.move(0, 1), A.pick_up("c0"), A.retract(
 
 def fixed(actions):
     return lambda state, plans: PlanResult("fixed", list(actions), 0.0)
+
+
+def one_at_a_time(actions):
+    """With replan=1: plan number i is what is left of the plan after its first i steps."""
+    return lambda state, plans: PlanResult("fixed", list(actions[plans:]), 0.0)
 
 
 def test_the_simulator_and_the_executor_worlds_reach_the_goal_with_the_same_steps(instance0):
@@ -53,6 +59,33 @@ def test_a_planner_that_fails_mid_run_stops_the_episode_keeping_the_steps(instan
     episode = run_episode(SimulatorWorld(instance0), plan, horizon=200, replan=1)
     assert episode.stop is Stop.PLANNER_FAILED and len(episode.steps) == 3
     assert "after 3 steps" in episode.reason and "no plan from here" in episode.reason
+
+
+def test_a_disagreement_found_before_replanning_replaces_the_steps_verdict_and_goes_on_unless_told_to_stop(instance0):
+    for stop_at_mismatch in (False, True):
+        late = []
+        world = ExecutorWorld(bumped_before_replanning(3)(instance0))
+        episode = run_episode(world, one_at_a_time(HAND_PLAN), horizon=200, replan=1, stop_at_mismatch=stop_at_mismatch, on_late=late.append)
+        assert [step.index for step in late] == [2] and late[0] is episode.steps[2]
+        assert episode.steps[2].record is world.executor.records[2] and not episode.steps[2].consistent
+        assert [m.when for m in episode.steps[2].record.mismatches] == ["before replanning"]
+        if stop_at_mismatch:
+            assert episode.stop is Stop.MISMATCH and len(episode.steps) == 3 and "before replanning" in episode.reason
+        else:
+            assert episode.stop is Stop.GOAL and [s.consistent for s in episode.steps] == [True, True, False] + [True] * 5
+
+
+def test_a_can_pushed_into_another_before_replanning_stops_for_no_state_with_the_step_marked_inconsistent(instance0):
+    world = ExecutorWorld(bumped_before_replanning(1, units=-3.0)(instance0))
+    episode = run_episode(world, one_at_a_time(HAND_PLAN), horizon=200, replan=1)
+    assert episode.stop is Stop.NO_STATE and "c2 overlaps c1" in episode.reason
+    assert len(episode.steps) == 1 and not episode.steps[0].consistent
+
+
+def test_the_exact_world_never_disagrees_with_itself_when_rechecked(instance0):
+    world = SimulatorWorld(instance0)
+    step = world.step(HAND_PLAN[0])
+    assert world.recheck(step) is step
 
 
 def test_state_fluents_name_every_grounded_state_fluent_in_rddl_notation(instance0):

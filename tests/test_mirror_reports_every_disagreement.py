@@ -5,22 +5,14 @@ from __future__ import annotations
 import json
 import math
 
-import mujoco
 import pytest
 
+from bumps import bumped_before_replanning, push
 from tamp_mj import PreconditionError, run
 from tamp_mj import actions as A
 from tamp_mj import executor as executor_module
 from tamp_mj.executor import Executor, compare
-from tamp_mj.layout import METRES_PER_UNIT
 from tamp_mj.output_dir import write_json
-
-
-def push(executor: Executor, can: str, units: float) -> None:
-    """Moves a can in x, as a bump between two steps would."""
-    address = executor.model.jnt_qposadr[executor.model.joint(f"can_{can}").id]
-    executor.data.qpos[address] += units * METRES_PER_UNIT
-    mujoco.mj_forward(executor.model, executor.data)
 
 
 def test_resync_records_a_can_pushed_after_the_step_was_checked_before_adopting_it(instance0):
@@ -29,10 +21,22 @@ def test_resync_records_a_can_pushed_after_the_step_was_checked_before_adopting_
     assert record.consistent
     push(executor, "c1", 2.0)
     state = executor.resync()
-    assert not record.consistent  # the record the caller holds now shows it
-    [late] = record.mismatches
+    assert not executor.records[-1].consistent  # the executor's record of the step now shows it
+    assert record.consistent and record.mismatches == ()  # a record once handed out never changes
+    [late] = executor.records[-1].mismatches
     assert (late.step, late.fluent, late.predicted, late.when) == (0, "x_position_c(c1)", 4.0, "before replanning")
     assert late.physical == pytest.approx(6.0, abs=0.05) and state.cans["c1"].x == pytest.approx(6.0, abs=0.05)
+
+
+def test_recheck_returns_a_late_disagreement_once(instance0):
+    executor = Executor(instance0)
+    assert executor.recheck() == ()  # no step yet
+    executor.step(A.extend())
+    assert executor.recheck() == ()
+    push(executor, "c1", 2.0)
+    [late] = executor.recheck()
+    assert (late.step, late.fluent, late.when) == (0, "x_position_c(c1)", "before replanning")
+    assert executor.recheck() == () and executor.records[-1].mismatches == (late,)
 
 
 def test_resync_does_not_record_a_disagreement_twice(instance0):
@@ -41,24 +45,32 @@ def test_resync_does_not_record_a_disagreement_twice(instance0):
     record = executor.step(A.extend())
     assert [m.fluent for m in record.mismatches] == ["x_position_c(c1)"]
     executor.resync()
-    assert [m.fluent for m in record.mismatches] == ["x_position_c(c1)"]
+    assert [m.fluent for m in executor.records[-1].mismatches] == ["x_position_c(c1)"]
 
 
 def test_a_push_between_steps_with_replan_1_counts_against_the_runs_agreement(monkeypatch, tmp_path):
-    class BumpedOnce(Executor):
-        bumped = False
-
-        def resync(self):
-            if not BumpedOnce.bumped and len(self.records) == 3:
-                BumpedOnce.bumped = True
-                push(self, "c1", 2.0)
-            return super().resync()
-
-    monkeypatch.setattr(run, "Executor", BumpedOnce)
+    monkeypatch.setattr(run, "Executor", bumped_before_replanning(3))
     result = run.execute(run.parse_args(["instance=0", "replan=1", "render=false", f"out={tmp_path}"]), log=lambda *a, **k: None)
     late = [m for r in result.records for m in r.mismatches]
     assert [(m.step, m.fluent, m.when) for m in late] == [(2, "x_position_c(c1)", "before replanning")]
     assert result.goal_reached and not result.success  # the goal is reached, but the mirror did not agree throughout
+
+
+def test_a_push_before_replanning_stops_a_run_told_to_stop_at_a_mismatch_reports_it_and_exits_1(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(run, "Executor", bumped_before_replanning(3))
+    status = run.main(["instance=0", "replan=1", "on_mismatch=stop", "render=false", f"out={tmp_path}"])
+    out = capsys.readouterr().out
+    assert status == 1
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["stop"] == "mismatch" and report["steps"] == 3 and not report["success"]
+    assert [r["consistent"] for r in report["records"]] == [True, True, False] and report["consistent_steps"] == 2
+    [late] = report["records"][2]["mismatches"]
+    assert (late["fluent"], late["predicted"], late["when"]) == ("x_position_c(c1)", 4.0, "before replanning")
+    assert late["physical"] == pytest.approx(6.0, abs=0.05)
+    rows = out.splitlines()
+    follow_up = rows.index(next(r for r in rows if "before replanning" in r))
+    assert rows[follow_up - 1].split()[0] == "2" and "agreed" in rows[follow_up - 1]  # the step's own row, then the late verdict
+    assert "x_position_c(c1)" in rows[follow_up] and "mirror agreed at 2/3" in out
 
 
 def test_a_nan_reading_is_a_disagreement():

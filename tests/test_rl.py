@@ -9,8 +9,11 @@ from pathlib import Path
 
 import pytest
 
+from bumps import bumped_before_replanning
+from tamp_mj import episode
 from tamp_mj.rl.__main__ import main
 from tamp_mj.rl.curves import rolling
+from tamp_mj.rl.evaluate import rollout
 from tamp_mj.rl.primitives import PrimitiveActions
 from tamp_mj.rl.train import make_env
 
@@ -27,6 +30,25 @@ def test_single_primitives_reach_the_goal_of_instance_2_through_the_discrete_wra
         _, reward, terminated, truncated, info = env.step(env.names.index(name))
         assert info["action"] == name and not truncated
     assert terminated and info["domain_reward"] == 1.0
+
+
+class Scripted:
+    """A policy that plays a fixed list of primitives."""
+
+    def __init__(self, actions: list[int]) -> None:
+        self.actions = iter(actions)
+
+    def predict(self, observation, deterministic: bool = True) -> tuple[int, None]:
+        return next(self.actions), None
+
+
+def test_evaluation_counts_a_step_physics_disagreed_with_before_the_next_prediction_as_inconsistent(monkeypatch):
+    monkeypatch.setattr(episode, "Executor", bumped_before_replanning(3))
+    env = make_env("0", "deterministic", physics=True)
+    plan = ["extend-to-shelf", "move(2, 0)", "move(0, 1)", "pick-up(c0)", "retract-off-shelf", "change-shelf(s1, s2)",
+            "extend-to-shelf", "put-down(c0)"]
+    result = rollout(Scripted([env.names.index(name) for name in plan]), env, seed=0)
+    assert result["success"] and (result["steps"], result["consistent_steps"]) == (8, 7)
 
 
 def test_the_rolling_mean_averages_over_the_window_and_the_values_before_it():

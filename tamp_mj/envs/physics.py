@@ -44,18 +44,20 @@ class CanStoragePhysicsEnv(CanStorageEnv):
             return self.observations.encode(self.world.fluents()), 0.0, False, True, info
 
     def _after_step(self, step: WorldStep, info: dict[str, Any]) -> bool:
+        stopped = False
+        if not step.goal_reached:
+            try:
+                # Predict the next step from where physics is, as a closed-loop run replans from it.
+                self.world.state()
+            except StateError as error:
+                info["error"] = f"physics is in no symbolic state: {error}"
+                stopped = True
+            # The verdict includes what reading that state found (a can pushed after the step's check).
+            step = self.world.recheck(step)
         record = step.record
         info["mirror"] = {"consistent": record.consistent, "mismatches": [str(m) for m in record.mismatches]}
         info["outcome"] = record.outcome
-        if step.goal_reached:
-            return False
-        try:
-            # Predict the next step from where physics is, as a closed-loop run replans from it.
-            self.world.state()
-        except StateError as error:
-            info["error"] = f"physics is in no symbolic state: {error}"
-            return True
-        return False
+        return stopped
 
     def render(self) -> np.ndarray | None:
         """The off-screen MuJoCo frame from the front three-quarter camera (rgb_array mode)."""
