@@ -21,7 +21,7 @@ from tamp_mj.errors import TampError, UsageError  # noqa: E402
 from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate  # noqa: E402
 from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
-from tamp_mj.planners.options import schema_of  # noqa: E402
+from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
 from tamp_mj.rddl_files import domain_path, instance_path  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
@@ -32,19 +32,20 @@ USAGE = (
     "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
 )
 
-RUN_OPTIONS = {
-    "instance": "0..3 (the paper's instances) or the path of an instance file (default 0)",
-    "domain": "deterministic, stochastic or the path of a domain file (default deterministic)",
-    "plan": "the planner, also as --plan NAME (default reference)",
-    "seed": f"0..{2**32 - 1}: the noise of the stochastic domain and the planner's (default 0)",
-    "render": "true|false: write run.mp4 and frames/ (default true)",
-    "out": "the output directory (default out); a finished run replaces the previous run's files there",
-    "replan": "K >= 1: replan every K steps from the state physics reads back (default: plan once)",
-    "on_mismatch": "continue|stop: what a disagreement of the mirror does (default continue)",
-}
-
 MAX_SEED = 2**32 - 1
 """JAX's random keys take 32-bit seeds."""
+
+RUN_OPTIONS: dict[str, Option] = {
+    "instance": text("0..3 (the paper's instances) or the path of an instance file (default 0)"),
+    "domain": text("deterministic, stochastic or the path of a domain file (default deterministic)"),
+    "plan": text("the planner, also as --plan NAME (default reference)"),
+    "seed": integer("the noise of the stochastic domain and the planner's (default 0)", minimum=0, maximum=MAX_SEED),
+    "render": boolean("write run.mp4 and frames/ (default true)"),
+    "out": text("the output directory (default out); a finished run replaces the previous run's files there"),
+    "replan": integer("replan every K steps from the state physics reads back (default: plan once)", minimum=1),
+    "on_mismatch": choice("what a disagreement of the mirror does (default continue)", "continue", "stop"),
+}
+"""The run's own options, typed and checked as planners' options are (tamp_mj.planners.options)."""
 
 
 @dataclass(frozen=True)
@@ -67,12 +68,10 @@ def parse_args(argv: Sequence[str]) -> Options:
     anything runs; UsageError (or InstanceError for a file) names the first offending option."""
     values = _key_values(argv)
     planner_options = {k: v for k, v in values.items() if k not in RUN_OPTIONS}
-    replan = _integer("replan", values["replan"], minimum=1) if "replan" in values else None
+    replan = _run_option(values, "replan", None)
     if replan is not None:
         planner_options["replan"] = replan
-    mismatch = values.get("on_mismatch", "continue")
-    if mismatch not in ("continue", "stop"):
-        raise UsageError("on_mismatch", f"must be continue or stop, got {mismatch!r}")
+    mismatch = _run_option(values, "on_mismatch", "continue")
     instance, domain = values.get("instance", "0"), values.get("domain", "deterministic")
     instance_path(instance)
     domain_path(domain)
@@ -84,8 +83,8 @@ def parse_args(argv: Sequence[str]) -> Options:
         instance=instance,
         domain=domain,
         plan=plan,
-        seed=_integer("seed", values.get("seed", "0"), minimum=0, maximum=MAX_SEED),
-        render=_boolean("render", values.get("render", "true")),
+        seed=_run_option(values, "seed", 0),
+        render=_run_option(values, "render", True),
         out=Path(out),
         replan=replan,
         stop_at_mismatch=mismatch == "stop",
@@ -126,41 +125,27 @@ def _planner_options(plan: str, given: dict[str, str]) -> dict[str, Any]:
     return schema.parse(given, elsewhere=RUN_OPTIONS)
 
 
-def _integer(key: str, text: str, minimum: int, maximum: int | None = None) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise UsageError(key, f"must be an integer, got {text!r}") from None
-    if value < minimum:
-        raise UsageError(key, f"must be at least {minimum}, got {value}")
-    if maximum is not None and value > maximum:
-        raise UsageError(key, f"must be at most {maximum}, got {value}")
-    return value
+def _run_option(values: dict[str, str], name: str, default: Any) -> Any:
+    """The run option `name` as its Option types it, or `default` when not given."""
+    return RUN_OPTIONS[name].parse(name, values[name]) if name in values else default
 
 
-def _boolean(key: str, text: str) -> bool:
-    if text.lower() in ("true", "1", "yes"):
-        return True
-    if text.lower() in ("false", "0", "no"):
-        return False
-    raise UsageError(key, f"must be true or false, got {text!r}")
-
-
-def _typed(text: str) -> Any:
-    """A planner option's value: a number or a boolean when it reads as one, else the text."""
+def _typed(value: str) -> Any:
+    """A planner option's value: a number or a boolean (in the words every option takes) when it reads as one, else the text."""
     for convert in (int, float):
         try:
-            return convert(text)
+            return convert(value)
         except ValueError:
             pass
-    return {"true": True, "false": False}.get(text.lower(), text)
+    word = value.strip().lower()
+    return True if word in TRUE_WORDS else False if word in FALSE_WORDS else value
 
 
 def help_text(argv: Sequence[str]) -> str:
     """Usage, the run's own options and, for the planner that `--plan` names, its options."""
     lines = [USAGE, "", "options:"]
     width = max(len(name) for name in RUN_OPTIONS)
-    lines += [f"  {name:<{width}}  {text}" for name, text in RUN_OPTIONS.items()]
+    lines += [f"  {name:<{width}}  {option.describe():<22} {option.help}" for name, option in RUN_OPTIONS.items()]
     plan = None
     for arg, following in zip(argv, [*argv[1:], None]):
         if arg.startswith("--plan="):

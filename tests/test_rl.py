@@ -11,11 +11,11 @@ import pytest
 
 from bumps import bumped_before_replanning
 from tamp_mj import episode
-from tamp_mj.rl.__main__ import main
+from tamp_mj.rl.__main__ import main, parse, run_config
 from tamp_mj.rl.curves import rolling
 from tamp_mj.rl.evaluate import rollout
 from tamp_mj.rl.primitives import PrimitiveActions
-from tamp_mj.rl.train import make_env
+from tamp_mj.rl.train import RunConfig, make_env
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -56,11 +56,33 @@ def test_the_rolling_mean_averages_over_the_window_and_the_values_before_it():
 
 
 @pytest.mark.parametrize("args, field", [(["train", "algo=a2c"], "algo"), (["train", "steps=-3"], "steps"), (["fly"], "command"),
-                                          (["evaluate", "seeds=x"], "seeds"), (["train", "lr=1"], "lr")])
+                                          (["evaluate", "seeds=x"], "seeds"), (["train", "lr=1"], "lr"),
+                                          (["train", "seed=4294967296"], "seed"), (["train", "shaped=nan"], "shaped"),
+                                          (["train", "seed=1", "seed=2"], "seed"), (["report", "png="], "png")])
 def test_bad_options_are_one_line_errors_with_status_2(args, field, capsys, tmp_path):
     assert main([*args, f"out={tmp_path}"] if args[0] != "fly" else args) == 2
     error = capsys.readouterr().err.strip()
     assert error.startswith(f"error: {field}:") and len(error.splitlines()) == 1
+
+
+def test_options_are_typed_by_the_same_option_parser_as_the_planners_and_the_rest_are_run_config_defaults():
+    command, values = parse(["train", "seed=4294967295", "steps= 10 ", "shaped=0", "algo=dqn"])
+    assert command == "train" and values == {"seed": 4294967295, "steps": 10, "shaped": 0.0, "algo": "dqn"}
+    assert run_config(values) == RunConfig(seed=4294967295, steps=10, shaped=0.0, algo="dqn")
+    assert run_config(parse(["train", "out=elsewhere"])[1]).out == Path("elsewhere")
+
+
+def test_a_report_on_a_folder_without_runs_is_refused(tmp_path, capsys):
+    assert main(["report", f"out={tmp_path}", f"png={tmp_path / 'curves.png'}"]) == 2
+    assert capsys.readouterr().err.startswith(f"error: out: no runs under {tmp_path}")
+    assert not (tmp_path / "curves.png").exists()
+
+
+def test_training_into_a_folder_that_cannot_be_made_is_a_one_line_error_naming_out(capsys):
+    pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
+    assert main(["train", "algo=dqn", "steps=10", "out=/proc/no_such_folder"]) == 2
+    error = capsys.readouterr().err.strip()
+    assert error.startswith("error: out: cannot create /proc/no_such_folder/") and len(error.splitlines()) == 1
 
 
 def test_evaluating_a_run_that_was_never_trained_names_the_missing_model(tmp_path, capsys):

@@ -67,6 +67,15 @@ def test_options_read_key_values_and_pass_replan_and_unknown_keys_to_the_planner
         run.parse_args(["replan=0"])
 
 
+def test_the_runs_own_options_take_the_same_words_and_numbers_as_the_planners_options():
+    assert [run.parse_args([f"render={word}"]).render for word in ("on", "yes", "1", "TRUE", "off", "no", "0", "false")] == [True] * 4 + [False] * 4
+    assert run.parse_args(["seed= 4294967295 "]).seed == 4294967295
+    with pytest.raises(UsageError, match="seed: must be at most 4294967295, got 4294967296"):
+        run.parse_args(["seed=4294967296"])
+    with pytest.raises(UsageError, match="on_mismatch: must be one of continue, stop, got 'halt'"):
+        run.parse_args(["on_mismatch=halt"])
+
+
 def test_replanning_calls_the_planner_every_k_steps_from_the_state_physics_reads_back(monkeypatch, tmp_path):
     starts = []
 

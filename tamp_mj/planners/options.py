@@ -57,11 +57,11 @@ class Option:
 
     def _check_range(self, name: str, value: float) -> None:
         if self.above is not None and not value > self.above:
-            raise UsageError(name, f"must be greater than {self.above:g}, got {value:g}")
+            raise UsageError(name, f"must be greater than {_number(self.above)}, got {_number(value)}")
         if self.minimum is not None and value < self.minimum:
-            raise UsageError(name, f"must be at least {self.minimum:g}, got {value:g}")
+            raise UsageError(name, f"must be at least {_number(self.minimum)}, got {_number(value)}")
         if self.maximum is not None and value > self.maximum:
-            raise UsageError(name, f"must be at most {self.maximum:g}, got {value:g}")
+            raise UsageError(name, f"must be at most {_number(self.maximum)}, got {_number(value)}")
 
     def describe(self) -> str:
         """The option's type and range in a few words: 'int >= 1', 'real > 0', 'reference|cold'."""
@@ -150,6 +150,11 @@ def schema_of(planner: Callable) -> OptionSchema | None:
     """The option schema a planner carries, or None for a planner that declares none."""
     schema = getattr(planner, "options", None)
     return schema if isinstance(schema, OptionSchema) else None
+
+
+def _number(value: float) -> str:
+    """A bound or value as a message shows it: an integer in full (4294967295, not 4.29497e+09)."""
+    return str(value) if isinstance(value, int) else f"{value:g}"
 
 
 def _integer(name: str, value: Any) -> int:

@@ -3,71 +3,102 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
+from dataclasses import fields
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # the physics environment renders nothing here, but MuJoCo may load GL
 
 from tamp_mj.errors import TampError, UsageError  # noqa: E402
+from tamp_mj.planners.options import Option, choice, integer, real, text  # noqa: E402
+from tamp_mj.rl.algorithms import HYPERPARAMETERS  # noqa: E402
+
+if TYPE_CHECKING:
+    from tamp_mj.rl.train import RunConfig
 
 USAGE = """usage:
   python -m tamp_mj.rl train    [instance=2] [domain=deterministic] [algo=ppo|dqn] [steps=200000] [shaped=1.0] [seed=0] [out=runs/rl]
   python -m tamp_mj.rl evaluate [the run's keys above] [seeds=20] [worlds=symbolic,physics] [domains=deterministic,stochastic]
   python -m tamp_mj.rl report   [out=runs/rl] [png=docs/rl/learning_curves.png]"""
 
-RUN_KEYS = {"instance", "domain", "algo", "steps", "shaped", "seed", "out"}
-KEYS = {"train": RUN_KEYS, "evaluate": RUN_KEYS | {"seeds", "worlds", "domains"}, "report": {"out", "png"}}
+MAX_SEED = 2**32 - 1
+"""NumPy's global seed, which Stable-Baselines3 sets from the run's seed, takes 32 bits."""
 
 
-def parse(argv: Sequence[str]) -> tuple[str, dict[str, str]]:
-    """The command and its key=value options; UsageError names an unknown command or key."""
+def _folder(value: str) -> None:
+    if not value.strip():
+        raise ValueError("must name a folder")
+
+
+RUN_OPTIONS: dict[str, Option] = {
+    "instance": text("0..3 (the paper's instances) or the path of an instance file"),
+    "domain": text("deterministic, stochastic or the path of a domain file"),
+    "algo": choice("the learner", *HYPERPARAMETERS),
+    "steps": integer("training steps", minimum=1),
+    "shaped": real("the scale of the shaped reward (0: the domain's reward alone)", minimum=0.0),
+    "seed": integer("the learner's and the environments' seed", minimum=0, maximum=MAX_SEED),
+    "out": text("the folder that holds one folder per run", check=_folder),
+}
+"""The options that name a run: RunConfig's fields."""
+
+COMMANDS: dict[str, dict[str, Option]] = {
+    "train": RUN_OPTIONS,
+    "evaluate": {
+        **RUN_OPTIONS,
+        "seeds": integer("evaluation episodes per world and domain", minimum=1),
+        "worlds": text("comma-separated: symbolic, physics"),
+        "domains": text("comma-separated domains to evaluate in"),
+    },
+    "report": {"out": RUN_OPTIONS["out"], "png": text("the figure of every run's learning curve", check=_folder)},
+}
+"""Each command's options, typed and checked as the planners' options are (tamp_mj.planners.options)."""
+
+
+def parse(argv: Sequence[str]) -> tuple[str, dict[str, Any]]:
+    """The command and its key=value options, typed; UsageError names an unknown command, an unknown key or a bad value."""
     if not argv:
         raise UsageError("command", f"missing; {USAGE}")
     command, values = argv[0], {}
-    if command not in KEYS:
+    if command not in COMMANDS:
         raise UsageError("command", f"must be train, evaluate or report, got {command!r}")
+    options = COMMANDS[command]
     for arg in argv[1:]:
         key, sep, value = arg.partition("=")
-        if not sep or key not in KEYS[command]:
-            raise UsageError(key, f"not an option of {command}; {' '.join(sorted(KEYS[command]))} are")
-        values[key] = value
+        if not sep or key not in options:
+            raise UsageError(key, f"not an option of {command}; {' '.join(sorted(options))} are")
+        if key in values:
+            raise UsageError(key, "given twice")
+        values[key] = options[key].parse(key, value)
     return command, values
 
 
-def _number(values: dict[str, str], key: str, default: str, kind: type, minimum: float) -> int | float:
-    text = values.get(key, default)
-    try:
-        value = kind(text)
-    except ValueError:
-        raise UsageError(key, f"must be {'an integer' if kind is int else 'a number'}, got {text!r}") from None
-    if not (math.isfinite(value) and value >= minimum):
-        raise UsageError(key, f"must be a finite number of at least {minimum}, got {text!r}")
-    return value
-
-
-def run_config(values: dict[str, str]):
-    """The RunConfig the options name."""
+def run_config(values: dict[str, Any]) -> RunConfig:
+    """The RunConfig the options name; RunConfig's defaults for the ones not given."""
     from tamp_mj.rl.train import RunConfig
 
-    return RunConfig(
-        instance=values.get("instance", "2"),
-        domain=values.get("domain", "deterministic"),
-        algo=values.get("algo", "ppo"),
-        steps=int(_number(values, "steps", "200000", int, 1)),
-        shaped=float(_number(values, "shaped", "1.0", float, 0.0)),
-        seed=int(_number(values, "seed", "0", int, 0)),
-        out=Path(values.get("out", "runs/rl")),
-    )
+    given = {f.name: values[f.name] for f in fields(RunConfig) if f.name in values}
+    if "out" in given:
+        given["out"] = Path(given["out"])
+    return RunConfig(**given)
+
+
+def help_text() -> str:
+    """Usage and every command's options."""
+    lines = [USAGE, "", "options:"]
+    every = {name: option for options in COMMANDS.values() for name, option in options.items()}
+    width = max(len(name) for name in every)
+    lines += [f"  {name:<{width}}  {option.describe():<22} {option.help}" for name, option in every.items()]
+    lines += ["", "exit status: 0 done, 1 a file could not be read or written, 2 bad input"]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Runs a command; 0 on success, 2 on bad input (a one-line error naming the option)."""
+    """Runs a command; 0 on success, 2 on bad input, 1 when a file cannot be written (a one-line error either way)."""
     args = list(sys.argv[1:] if argv is None else argv)
     if args and args[0] in ("-h", "--help", "help"):
-        print(USAGE)
+        print(help_text())
         return 0
     try:
         command, values = parse(args)
@@ -82,19 +113,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             from tamp_mj.rl.evaluate import evaluate, table
 
             config = run_config(values)
-            seeds = int(_number(values, "seeds", "20", int, 1))
             worlds = values.get("worlds", "symbolic,physics").split(",")
             domains = values.get("domains", "deterministic,stochastic").split(",")
-            result = evaluate(config, seeds, worlds, domains)
+            result = evaluate(config, values.get("seeds", 20), worlds, domains)
             print(table([result]))
             print(f"wrote {config.folder}/evaluation.json", file=sys.stderr)
         else:
             from tamp_mj.rl.report import report
+            from tamp_mj.rl.train import RunConfig
 
-            print(report(Path(values.get("out", "runs/rl")), Path(values.get("png", "docs/rl/learning_curves.png"))))
+            print(report(Path(values.get("out", RunConfig.out)), Path(values.get("png", "docs/rl/learning_curves.png"))))
     except TampError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -1,19 +1,30 @@
-"""Learning curves: the success rate over the last episodes and the episode length, against training steps."""
+"""Learning curves: every finished training episode, and the figure of the success rate over the last episodes and the
+episode length, against training steps."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Sequence
+from typing import Sequence
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
+WINDOW = 100
+"""Episodes over which the learning curve's success rate and length are averaged."""
 
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
 
-if TYPE_CHECKING:
-    from tamp_mj.rl.train import Curve
+@dataclass
+class Curve:
+    """Every finished training episode: the step count at its end, its length and whether it reached the goal."""
+
+    timesteps: list[int] = field(default_factory=list)
+    lengths: list[int] = field(default_factory=list)
+    successes: list[bool] = field(default_factory=list)
+
+    def success_rate(self, last: int = WINDOW) -> float:
+        """The fraction of the last `last` episodes that reached the goal (0 with none)."""
+        recent = self.successes[-last:]
+        return float(np.mean(recent)) if recent else 0.0
 
 
 def rolling(values: Sequence[float], window: int) -> np.ndarray:
@@ -24,8 +35,10 @@ def rolling(values: Sequence[float], window: int) -> np.ndarray:
     return (sums[1:] - sums[np.maximum(0, np.arange(1, len(data) + 1) - window)]) / counts
 
 
-def plot_runs(curves: dict[str, "Curve"], title: str, path: Path, window: int = 100) -> Path:
+def plot_runs(curves: dict[str, Curve], title: str, path: Path, window: int = WINDOW) -> Path:
     """One line per run: success rate (rolling over `window` episodes) and episode length (same window)."""
+    from matplotlib.figure import Figure  # half a second to import: only when drawing
+
     figure = Figure(figsize=(10, 4), dpi=100)
     success, length = figure.subplots(1, 2)
     for label, curve in curves.items():
@@ -49,6 +62,6 @@ def plot_runs(curves: dict[str, "Curve"], title: str, path: Path, window: int = 
     return path
 
 
-def plot_run(curve: "Curve", title: str, path: Path) -> Path:
+def plot_run(curve: Curve, title: str, path: Path) -> Path:
     """The learning curve of one run."""
     return plot_runs({"this run": curve}, title, path)

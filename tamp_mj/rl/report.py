@@ -5,14 +5,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tamp_mj.rl.curves import plot_runs
+from tamp_mj.errors import UsageError
+from tamp_mj.rl.curves import Curve, plot_runs
 from tamp_mj.rl.evaluate import load_evaluations, table
-from tamp_mj.rl.train import Curve
 
 
 def report(root: Path, png: Path) -> str:
     """Draws the curves of every run under `root` into `png` and returns the markdown tables of training and evaluation."""
     runs = sorted(p.parent for p in root.glob("*/train.json"))
+    if not runs:
+        raise UsageError("out", f"no runs under {root} (no {root}/*/train.json): train one first")
     curves = {run.name: Curve(**json.loads((run / "curve.json").read_text())) for run in runs}
     plot_runs(curves, "RL baseline on the symbolic environment (training episodes)", png)
     lines = ["| run | steps | wall s | steps/s | training episodes | reached the goal | first goal at step |", "|---|---|---|---|---|---|---|"]

@@ -5,19 +5,17 @@ from __future__ import annotations
 import json
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 import tamp_mj.envs  # noqa: F401  (registers the environments)
+from tamp_mj.errors import UsageError
 from tamp_mj.rl.algorithms import ENVIRONMENTS_PER_LEARNER, HYPERPARAMETERS, learner_class
+from tamp_mj.rl.curves import WINDOW, Curve, plot_run
 from tamp_mj.rl.primitives import PrimitiveActions
-
-WINDOW = 100
-"""Episodes over which the learning curve's success rate is averaged."""
 
 
 @dataclass(frozen=True)
@@ -50,20 +48,6 @@ def make_env(instance: str, domain: str, shaped: float = 0.0, physics: bool = Fa
     env_id = "tamp_mj/CanStoragePhysics-v0" if physics else "tamp_mj/CanStorage-v0"
     env = gym.make(env_id, instance=instance, domain=domain, booleans="discrete", shaped_reward=shaped, render_mode=render_mode)
     return PrimitiveActions(env)
-
-
-@dataclass
-class Curve:
-    """Every finished training episode: the step count at its end, its length and whether it reached the goal."""
-
-    timesteps: list[int] = field(default_factory=list)
-    lengths: list[int] = field(default_factory=list)
-    successes: list[bool] = field(default_factory=list)
-
-    def success_rate(self, last: int = WINDOW) -> float:
-        """The fraction of the last `last` episodes that reached the goal (0 with none)."""
-        recent = self.successes[-last:]
-        return float(np.mean(recent)) if recent else 0.0
 
 
 def _callback(total: int, curve: Curve):
@@ -101,7 +85,10 @@ def train(config: RunConfig) -> dict[str, Any]:
 
     # Small networks gain nothing from threads, and the machine is shared.
     torch.set_num_threads(1)
-    config.folder.mkdir(parents=True, exist_ok=True)
+    try:
+        config.folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise UsageError("out", f"cannot create {config.folder}: {error.strerror or error}") from None
     envs = make_vec_env(
         lambda: make_env(config.instance, config.domain, config.shaped),
         n_envs=ENVIRONMENTS_PER_LEARNER[config.algo], seed=config.seed,
@@ -113,8 +100,6 @@ def train(config: RunConfig) -> dict[str, Any]:
     wall = time.perf_counter() - started
     model.save(config.folder / "model.zip")
     (config.folder / "curve.json").write_text(json.dumps(asdict(curve)))
-    from tamp_mj.rl.curves import plot_run
-
     plot_run(curve, f"{config.name} ({config.steps} steps)", config.folder / "curve.png")
     summary = {
         "config": {**asdict(config), "out": str(config.out)},
