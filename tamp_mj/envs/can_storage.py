@@ -102,7 +102,8 @@ class CanStorageEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         from tamp_mj.render import draw_state  # matplotlib and OpenGL load only when rendering
+        from tamp_mj.render.view import HEIGHT, WIDTH
 
         state = self._state if self._state is not None else self.problem.initial
         caption = f"step {self._steps}" + (f": {describe(self._last.action)}" if self._last is not None else "")
-        return draw_state(self.problem, state, caption, 640, 480)
+        return draw_state(self.problem, state, caption, WIDTH, HEIGHT)

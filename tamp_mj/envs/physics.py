@@ -2,19 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import mujoco
 import numpy as np
 
 from tamp_mj.envs.can_storage import CanStorageEnv
 from tamp_mj.episode import ExecutorWorld, World, WorldStep
 from tamp_mj.errors import PhysicsError, StateError
 
-FRAME_SIZE = (480, 640)
-"""Height and width of a rendered frame, as the CLI's video uses."""
-
-CAMERA = "front_three_quarter"
+if TYPE_CHECKING:
+    from tamp_mj.render.view import SceneView
 
 
 class CanStoragePhysicsEnv(CanStorageEnv):
@@ -22,14 +19,14 @@ class CanStoragePhysicsEnv(CanStorageEnv):
 
     The observation is what the abstraction reads from MuJoCo (clipped into the observation space),
     and the next step is predicted from there (the executor's resync). `info['mirror']` holds the
-    step's verdict: whether physics agreed with the prediction and, if not, each fluent that
-    differed. A physics blow-up or a physical state that is no symbolic state (a fallen can) ends
+    step's verdict: whether physics agreed with the prediction, when the step was checked and when
+    physics was read again to predict the next one, and, if not, each fluent that differed. A physics blow-up or a physical state that is no symbolic state (a fallen can) ends
     the episode by truncation, with the reason in `info['error']`. `render_mode='rgb_array'` gives
     the off-screen MuJoCo frame (MUJOCO_GL=egl without a display)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        self._renderer: mujoco.Renderer | None = None
+        self._view: SceneView | None = None
 
     def _make_world(self) -> World:
         return ExecutorWorld.build(self.problem)
@@ -60,20 +57,17 @@ class CanStoragePhysicsEnv(CanStorageEnv):
         return stopped
 
     def render(self) -> np.ndarray | None:
-        """The off-screen MuJoCo frame from the front three-quarter camera (rgb_array mode)."""
+        """The off-screen MuJoCo frame from the camera of the CLI's video (rgb_array mode)."""
         if self.render_mode != "rgb_array":
             return None
-        world = self.world
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(world.scene.model, *FRAME_SIZE)
-            # Shadows and reflections cost most of a CPU frame and show nothing the mirror checks.
-            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
-            self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
-        self._renderer.update_scene(world.executor.data, camera=CAMERA)
-        return self._renderer.render().copy()
+        if self._view is None:
+            from tamp_mj.render.view import CAMERA, HEIGHT, WIDTH, SceneView  # OpenGL loads only when rendering
+
+            self._view = SceneView(self.world.scene.model, WIDTH, HEIGHT, CAMERA)
+        return self._view.render(self.world.executor.data)
 
     def close(self) -> None:
-        """Frees the renderer's OpenGL context."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        """Frees the view's OpenGL context."""
+        if self._view is not None:
+            self._view.close()
+            self._view = None

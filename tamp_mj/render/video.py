@@ -13,7 +13,7 @@ from PIL import Image
 
 from tamp_mj.executor import StepRecord
 from tamp_mj.render.panel import StatePanel
-from tamp_mj.render.view import SceneView
+from tamp_mj.render.view import CAMERA, HEIGHT, WIDTH, SceneView
 from tamp_mj.scene import Scene
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -39,9 +39,9 @@ class VideoRecorder:
         video: str | Path,
         key_frames: str | Path | None = None,
         fps: float = 30.0,
-        width: int = 640,
-        height: int = 480,
-        camera: str = "front_three_quarter",
+        width: int = WIDTH,
+        height: int = HEIGHT,
+        camera: str = CAMERA,
     ) -> None:
         if width % 2 or height % 2:
             raise ValueError(f"video frames need even sizes for H.264, got {width} x {height}")

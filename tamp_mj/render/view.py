@@ -18,6 +18,12 @@ import copy
 import mujoco
 import numpy as np
 
+CAMERA = "front_three_quarter"
+"""The camera a run's video and the physics environment's frames show unless told otherwise."""
+
+WIDTH, HEIGHT = 640, 480
+"""Pixels of such a view, and of the symbolic drawing beside it."""
+
 # The geom group that holds the static geoms in the view's own copy of the model; hidden by default.
 STATIC_GROUP = 5
 
