@@ -138,7 +138,11 @@ def _typed(value: str) -> Any:
         except ValueError:
             pass
     word = value.strip().lower()
-    return True if word in TRUE_WORDS else False if word in FALSE_WORDS else value
+    if word in TRUE_WORDS:
+        return True
+    if word in FALSE_WORDS:
+        return False
+    return value
 
 
 def help_text(argv: Sequence[str]) -> str:

@@ -20,9 +20,10 @@ class CanStoragePhysicsEnv(CanStorageEnv):
     The observation is what the abstraction reads from MuJoCo (clipped into the observation space),
     and the next step is predicted from there (the executor's resync). `info['mirror']` holds the
     step's verdict: whether physics agreed with the prediction, when the step was checked and when
-    physics was read again to predict the next one, and, if not, each fluent that differed. A physics blow-up or a physical state that is no symbolic state (a fallen can) ends
-    the episode by truncation, with the reason in `info['error']`. `render_mode='rgb_array'` gives
-    the off-screen MuJoCo frame (MUJOCO_GL=egl without a display)."""
+    physics was read again to predict the next one, and, if not, each fluent that differed. A
+    physics blow-up or a physical state that is no symbolic state (a fallen can) ends the episode
+    by truncation, with the reason in `info['error']`. `render_mode='rgb_array'` gives the
+    off-screen MuJoCo frame (MUJOCO_GL=egl without a display)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
