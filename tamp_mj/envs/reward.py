@@ -37,7 +37,7 @@ def potential(problem: Problem, state: SymbolicState | None) -> float:
     counts = {shelf: len(state.cans_on(shelf)) for shelf in problem.shelves}
     most = max(counts.values())
     value = (most + HELD_CREDIT * (state.held_can is not None)) / max(1, len(problem.cans))
-    on_shelf = state.arm_y >= problem.bounds.y0
+    on_shelf = not problem.in_safe_position(state.arm_y)
     if state.held_can is None and on_shelf:
         fullest = [s for s, n in counts.items() if n == most]
         if len(fullest) > 1 or state.working_shelf not in fullest:
