@@ -62,6 +62,21 @@ def change_shelf(source: str, target: str) -> Action:
     return {f"change-shelf___{source}__{target}": True}
 
 
+def condition(name: str) -> str:
+    """The domain's condition of a grounded boolean action, as a message names it: 'pick-up-conditions(c0)'."""
+    lifted, objects = split(name)
+    return CONDITIONS[lifted] + (f"({', '.join(objects)})" if objects else "")
+
+
+def condition_holds(model: RDDLPlanningModel, fluents: Mapping[str, np.ndarray], name: str) -> bool:
+    """Whether a grounded boolean action's condition held in a step's fluents."""
+    lifted, objects = split(name)
+    value = np.asarray(fluents[CONDITIONS[lifted]])
+    if objects:
+        value = value[tuple(model.object_indices(objects))]
+    return bool(value)
+
+
 def split(name: str) -> tuple[str, list[str]]:
     """The lifted name and the objects of a grounded action name."""
     if "___" not in name:

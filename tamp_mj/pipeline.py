@@ -11,23 +11,18 @@ from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
+from pyRDDLGym.core.compiler.model import RDDLPlanningModel
 
-from tamp_mj.actions import Action, split
+from tamp_mj.actions import MOVE_ACTIONS, Action, condition, condition_holds, split
 from tamp_mj.problem import Problem
-from tamp_mj.simulator import CONCURRENT_MARKER, Transition
 from tamp_mj.symbolic_state import CanState, SymbolicState
+from tamp_mj.transition import Transition
 
 PIPELINE = ("retract-off-shelf", "change-shelf", "move_x", "extend-to-shelf", "move_y", "put-down", "pick-up")
 """The order in which a concurrent step applies its actions."""
 
-# The intermediate fluent of the concurrent domain that says whether each part applied.
-_APPLIED = {
-    "retract-off-shelf": "retract-conditions",
-    "change-shelf": "change-shelf-conditions",
-    "extend-to-shelf": "extend-conditions",
-    "put-down": "put-down-conditions",
-    "pick-up": "pick-up-conditions",
-}
+CONCURRENT_MARKER = "y_arm_retracted"
+"""An intermediate fluent only the concurrent domains have: the arm's y after the retract part."""
 
 
 @dataclass(frozen=True)
@@ -67,10 +62,9 @@ def predicted_parts(problem: Problem, before: SymbolicState, action: Mapping[str
     todo = parts(action)
     for i, part in enumerate(todo):
         (name,) = part
-        lifted, objects = split(name)
-        applied = _applied(problem.model, lifted, objects, fluents)
+        applied = _applied(problem.model, fluents, name)
         # Of the parts of one kind at most one applies; the others leave the state as it was.
-        reached = after_kind[lifted] if applied else state
+        reached = after_kind[split(name)[0]] if applied else state
         last = i == len(todo) - 1
         transition = Transition(
             state=reached,
@@ -84,25 +78,22 @@ def predicted_parts(problem: Problem, before: SymbolicState, action: Mapping[str
     return result
 
 
-def unapplied_parts(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model) -> list[str]:
-    """The parts of a concurrent step that did not apply (their conditions failed, or the move was blocked)."""
+def unapplied_parts(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model: RDDLPlanningModel) -> list[str]:
+    """The fluents that say why parts of a concurrent step did not apply: a failed condition, or a blocked move."""
     failed = []
     for part in parts(action):
         (name,) = part
-        lifted, objects = split(name)
-        if not _applied(model, lifted, objects, fluents):
-            failed.append(_APPLIED.get(lifted, f"break_{lifted[-1]}") + (f"({', '.join(objects)})" if objects else ""))
+        if not _applied(model, fluents, name):
+            failed.append(f"break_{name[-1]}" if name in MOVE_ACTIONS else condition(name))
     return failed
 
 
-def _applied(model, lifted: str, objects: list[str], fluents: Mapping[str, np.ndarray]) -> bool:
-    if lifted in _APPLIED:
-        value = np.asarray(fluents[_APPLIED[lifted]])
-        if objects:
-            value = value[tuple(model.object_indices(objects))]
-        return bool(value)
-    # A move applied unless the domain blocked it.
-    return not bool(fluents[f"break_{lifted[-1]}"])
+def _applied(model: RDDLPlanningModel, fluents: Mapping[str, np.ndarray], name: str) -> bool:
+    """Whether one part of a concurrent step applied."""
+    if name in MOVE_ACTIONS:
+        # A move applied unless the domain blocked it.
+        return not bool(fluents[f"break_{name[-1]}"])
+    return condition_holds(model, fluents, name)
 
 
 def _stage_states(problem: Problem, before: SymbolicState, fluents, final: SymbolicState) -> dict[str, SymbolicState]:

@@ -3,31 +3,19 @@
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
+from pyRDDLGym.core.compiler.model import RDDLPlanningModel
 from pyRDDLGym.core.env import RDDLEnv
 
-from tamp_mj.actions import CONDITIONS, Action, action_kinds, boolean_parts, describe, split, validated
+from tamp_mj.actions import Action, action_kinds, boolean_parts, condition, condition_holds, describe, validated
 from tamp_mj.errors import PreconditionError
+from tamp_mj.pipeline import is_concurrent, unapplied_parts
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
+from tamp_mj.transition import Transition
 from tamp_mj.validation import check_state
-
-CONCURRENT_MARKER = "y_arm_retracted"
-"""An intermediate fluent only the concurrent domains (tamp_mj.pipeline) have."""
-
-
-@dataclass(frozen=True)
-class Transition:
-    """What one step did: the next state, its reward, and every fluent the domain computed."""
-
-    state: SymbolicState
-    reward: float
-    goal_reached: bool
-    applied: bool
-    fluents: Mapping[str, np.ndarray]
 
 
 class Simulator:
@@ -38,6 +26,7 @@ class Simulator:
         # The problem's model is already parsed and validated; the environment reuses it.
         self.env = RDDLEnv(problem.model, None)
         self.action_kinds = action_kinds(problem.model)
+        self.concurrent = is_concurrent(problem)
         self.steps = 0
         self.reset(seed)
 
@@ -77,7 +66,7 @@ class Simulator:
             self._restore(saved)
             raise PreconditionError(self.steps, describe(action), f"pyRDDLGym rejected the action: {error}") from error
         fluents = {name: np.copy(value) for name, value in sampler.subs.items()}
-        applied = _applied(action, fluents, self.env.model)
+        applied = _applied(action, fluents, self.env.model, self.concurrent)
         if strict and applied is not True:
             self._restore(saved)
             raise PreconditionError(self.steps, describe(action), applied)
@@ -92,29 +81,19 @@ class Simulator:
         self.env.sampler.rng.bit_generator.state = rng_state
 
 
-def _applied(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model) -> bool | str:
+def _applied(action: Mapping[str, bool | float], fluents: Mapping[str, np.ndarray], model: RDDLPlanningModel,
+             concurrent: bool) -> bool | str:
     """True if the step took effect, else the reason it did not, naming the domain's fluent."""
-    if CONCURRENT_MARKER in fluents:
-        # A concurrent step: each of its parts must have applied.
-        from tamp_mj.pipeline import unapplied_parts
-
+    if concurrent:
+        # Each part of a concurrent step must have applied.
         failed = unapplied_parts(action, fluents, model)
         return f"{', '.join(failed)} false in this concurrent step" if failed else True
     booleans = boolean_parts(action)
     if len(booleans) > 1:
         return f"{len(booleans)} boolean actions at once ({', '.join(booleans)}): the domain makes that a no-op"
     if booleans:
-        lifted, objects = split(booleans[0])
-        condition = CONDITIONS[lifted]
-        value = np.asarray(fluents[condition])
-        if objects:
-            value = value[tuple(model.object_indices(objects))]
-        if not bool(value):
-            args = f"({', '.join(objects)})" if objects else ""
-            return f"{condition}{args} is false"
-        return True
+        return True if condition_holds(model, fluents, booleans[0]) else f"{condition(booleans[0])} is false"
     for axis in ("x", "y"):
         if float(action.get(f"move_{axis}", 0.0)) != 0.0 and bool(fluents[f"break_{axis}"]):
             return f"break_{axis} is true: the move leaves the shelf or sweeps through a can"
     return True
-
