@@ -176,7 +176,7 @@ class Executor:
             outcome=outcome,
             predicted=predicted,
             physical=physical,
-            mismatches=part_mismatches + compare(index, predicted, physical),
+            mismatches=_first_seen(part_mismatches + compare(index, predicted, physical)),
             settled=self._settled,
             sim_seconds=self.data.time - sim_start,
             goal_reached=transition.goal_reached,
@@ -233,7 +233,8 @@ class Executor:
     def _enact_parts(self, index: int, action: Action, before: SymbolicState, transition: Transition) -> tuple[str, tuple[Mismatch, ...]]:
         """A concurrent step as its parts in pipeline order, physics checked after each part but the last.
 
-        The step's own check covers the last part."""
+        The step's own check covers the last part; a fluent that disagrees after several parts is
+        recorded once, when first seen (see _first_seen)."""
         parts = predicted_parts(self.problem, before, action, transition)
         if not parts:
             return self._enact(action, before, transition), ()
@@ -441,6 +442,14 @@ def compare(step: int, predicted: FluentValues, physical: FluentValues) -> tuple
 def consistency_rate(records: Sequence[StepRecord]) -> float:
     """The fraction of steps at which the mirror agreed (1.0 for no steps)."""
     return sum(r.consistent for r in records) / len(records) if records else 1.0
+
+
+def _first_seen(mismatches: tuple[Mismatch, ...]) -> tuple[Mismatch, ...]:
+    """Each fluent's first mismatch: a step's record lists the fluents that disagreed, each once."""
+    first: dict[str, Mismatch] = {}
+    for mismatch in mismatches:
+        first.setdefault(mismatch.fluent, mismatch)
+    return tuple(first.values())
 
 
 def _move_outcome(action: Action, transition: Transition) -> str:

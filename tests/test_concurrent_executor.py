@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 
+import mujoco
 import pytest
 
 from tamp_mj import actions as A
 from tamp_mj import load_problem
 from tamp_mj.executor import Executor
+from tamp_mj.layout import METRES_PER_UNIT
 from tamp_mj.run import main
 
 # Instance 2 in two concurrent steps: fetch c0 from s1, bring it to s2 and put it down.
@@ -53,3 +55,13 @@ def test_vanilla_jaxplan_on_the_concurrent_domain_reaches_the_goal_in_physics(tm
     report = json.loads((tmp_path / "report.json").read_text())
     assert code == 0 and report["goal_reached_in_physics"]
     assert report["consistent_steps"] == report["steps"] > 0
+
+
+def test_a_fluent_that_disagrees_after_several_parts_is_recorded_once_when_first_seen():
+    executor = Executor(load_problem(2, "concurrent"))
+    # c1 sits on s2, which the first step never touches: it disagrees after every part and after the step.
+    address = executor.model.jnt_qposadr[executor.model.joint("can_c1").id]
+    executor.data.qpos[address] += 2 * METRES_PER_UNIT
+    mujoco.mj_forward(executor.model, executor.data)
+    record = executor.step(TWO_STEPS[0])
+    assert [(m.fluent, m.when) for m in record.mismatches] == [("x_position_c(c1)", "after move(2, 0)")]
