@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import replace
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from domain_twins import code_lines, planning_twin, stochastic_twin
 from invariants import broken_invariants
 from random_actions import walk
 from tamp_mj import Simulator, load_problem
@@ -149,31 +149,20 @@ def test_only_the_concurrent_domains_are_concurrent():
 
 
 def test_the_stochastic_concurrent_domain_differs_only_in_its_noisy_rules():
-    deterministic = DOMAINS["concurrent"].read_text().splitlines()
-    stochastic = DOMAINS["concurrent-stochastic"].read_text().splitlines()
-    changed = [
-        line[1:].strip()
-        for line in difflib.unified_diff(deterministic, stochastic, lineterm="", n=0)
-        if line[:1] in "+-" and not line.startswith(("+++", "---"))
-    ]
-    code = [line for line in changed if line and not line.startswith("//")]
-    allowed = ("MOVE_VARIANCE", "PICK_UP_DECAY", "pick-up-probability", "pick-up-success(?c) =", "dx =", "dy =",
-               "1.0 - PICK_UP_DECAY")
-    assert code and all(any(word in line for word in allowed) for line in code), code
+    deterministic = DOMAINS["concurrent"].read_text()
+    # The pick-up part sees the state after the move_y and put-down parts.
+    expected = stochastic_twin(deterministic, tip_to_can="y_can_moved(?c) - y_arm_next")
+    assert expected != code_lines(deterministic)
+    assert code_lines(DOMAINS["concurrent-stochastic"].read_text()) == expected
 
 
 @pytest.mark.parametrize("name", sorted(DOMAINS))
 def test_each_planning_variant_is_its_domain_plus_the_surrogate_reward(name):
     domain = DOMAINS[name]
     planning = domain.with_name(f"planning_{domain.name}")
-    changed = [
-        line[1:].strip()
-        for line in difflib.unified_diff(domain.read_text().splitlines(), planning.read_text().splitlines(), lineterm="", n=0)
-        if line[:1] in "+-" and not line.startswith(("+++", "---"))
-    ]
-    code = [line for line in changed if line and not line.startswith("//")]
-    allowed = ("PROGRESS_WEIGHT", "reward =", "+ (sum_{", "then 1.0 else 0.0")
-    assert code and all(any(word in line for word in allowed) for line in code), code
+    expected = planning_twin(domain.read_text())
+    assert expected != code_lines(domain.read_text())
+    assert code_lines(planning.read_text()) == expected
     load_problem(0, planning)
 
 

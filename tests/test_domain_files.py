@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import difflib
-
 import pyRDDLGym
 import pytest
 
+from domain_twins import COUNT_GATE, code_lines, stochastic_twin
 from tamp_mj import load_problem
 from tamp_mj.rddl_files import DOMAINS, INSTANCE_NUMBERS, TEST_DOMAIN, TEST_INSTANCE
 from tamp_mj.symbolic_state import SymbolicState
@@ -22,17 +21,38 @@ def test_every_domain_and_instance_parses_and_simulates(domain, instance):
     assert env.horizon == 200 and env.discount == 0.99
 
 
-def test_the_stochastic_domain_differs_only_in_its_noisy_rules():
-    deterministic = DOMAINS["deterministic"].read_text().splitlines()
-    stochastic = DOMAINS["stochastic"].read_text().splitlines()
-    changed = [
-        line[1:].strip()
-        for line in difflib.unified_diff(deterministic, stochastic, lineterm="", n=0)
-        if line[:1] in "+-" and not line.startswith(("+++", "---"))
-    ]
-    code = [line for line in changed if line and not line.startswith("//")]
-    allowed = ("MOVE_VARIANCE", "PICK_UP_DECAY", "pick-up-probability", "pick-up-success(?c) =", "dx =", "dy =", "1.0 - PICK_UP_DECAY")
-    assert code and all(any(word in line for word in allowed) for line in code), code
+# The count-gate files are a second pair, with another gate on the moves.
+STOCHASTIC_PAIRS = {
+    "domain": (DOMAINS["deterministic"], DOMAINS["stochastic"]),
+    "count-gate": (COUNT_GATE["deterministic"], COUNT_GATE["stochastic"]),
+}
+TIP_TO_CAN = "y_position_c(?c) - y_position_a"
+"""The distance the stochastic pick-up's success decays with, in the one-primitive domain."""
+
+
+@pytest.mark.parametrize("pair", sorted(STOCHASTIC_PAIRS))
+def test_the_stochastic_domain_differs_only_in_its_noisy_rules(pair):
+    deterministic, stochastic = (path.read_text() for path in STOCHASTIC_PAIRS[pair])
+    expected = stochastic_twin(deterministic, TIP_TO_CAN)
+    assert expected != code_lines(deterministic)
+    assert code_lines(stochastic) == expected
+
+
+@pytest.mark.parametrize(("file", "old", "new"), [
+    ("deterministic", "single-action = (boolean-actions < 1.5);", "single-action = (boolean-actions < 2.5);"),
+    ("deterministic", "dy = if (boolean-actions < 0.5) then move_y", "dy = if (boolean-actions < 1.5) then move_y"),
+    ("stochastic", "then Normal(move_x, MOVE_VARIANCE)", "then Normal(move_x, 2 * MOVE_VARIANCE)"),
+    ("stochastic", "(y_position_c(?c) - y_position_a)", "(y_position_c(?c) - y_position_a - 1.0)"),
+])
+def test_an_edit_to_one_file_of_the_pair_only_is_caught(file, old, new):
+    deterministic, stochastic = DOMAINS["deterministic"].read_text(), DOMAINS["stochastic"].read_text()
+    if file == "deterministic":
+        assert old in deterministic
+        deterministic = deterministic.replace(old, new)
+    else:
+        assert old in stochastic
+        stochastic = stochastic.replace(old, new)
+    assert code_lines(stochastic) != stochastic_twin(deterministic, TIP_TO_CAN)
 
 
 def test_states_round_trip_through_fluent_arrays(instance0):

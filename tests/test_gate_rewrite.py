@@ -2,23 +2,17 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from domain_twins import COUNT_GATE
 from random_actions import random_action, walk
 from tamp_mj import Simulator, load_problem
 from tamp_mj.actions import describe
 from tamp_mj.planners.jaxplan.backprop import compiled_planner, optimise
 from tamp_mj.planners.jaxplan.settings import load_settings
-
-# domain.rddl and domain_stochastic.rddl as they were with `single-action = (boolean-actions == 1)`,
-# moves gated by `boolean-actions == 0`, and the safe position tested at MIN_Y.
-DATA = Path(__file__).parent / "data"
-COUNT_GATE = {"deterministic": DATA / "domain_count_gate.rddl", "stochastic": DATA / "domain_stochastic_count_gate.rddl"}
 
 # Every fluent an executor or a planner reads from a transition.
 COMPARED = ("on-shelf", "holding", "working-shelf", "x_position_a", "y_position_a", "x_position_c", "y_position_c",
