@@ -17,8 +17,10 @@ from hypothesis import strategies as st
 
 from tamp_mj import PreconditionError, Simulator, load_problem, run
 from tamp_mj.actions import describe
+from tamp_mj.errors import TampError
 from tamp_mj.executor import Executor
 from tamp_mj.planners.jaxplan.settings import SETTING_OPTIONS
+from tamp_mj.rddl_files import domain_path, instance_path
 from tamp_mj.validation import check_state
 
 
@@ -47,13 +49,32 @@ def quick_execute(options, log=print):
     return run.RunResult(options, problem, [], problem.initial.goal_reached(), False, 0.0, 0.0, 0.0, 0.0, [], "no plan (fuzz)", None)
 
 
-def fields_named(argv: list[str]) -> list[str]:
-    """What an error about this command line could rightly name."""
-    names = ["--plan", "planner", "out"]
-    for arg in argv:
-        names.append(arg.split("=", 1)[0].strip() if "=" in arg else arg)
+def refusal_heads(argv: list[str]) -> list[str]:
+    """How an error about this command line may rightly begin: 'error: ' and an option it gives (or an
+    argument that is no option), a file it names, or a planner it asks for; nothing else."""
+    fields, files, planners = [], {"instance": "0", "domain": "deterministic"}, []
+    args = list(argv)
+    while args:
+        arg = args.pop(0)
+        if arg == "--plan" or arg.startswith("--plan="):
+            fields.append("--plan")
+            planner = arg.split("=", 1)[1] if "=" in arg else (args.pop(0) if args else None)
+            planners += [planner] if planner is not None else []
+        elif "=" in arg and not arg.startswith("-") and arg.split("=", 1)[0].strip():
+            key, value = (part.strip() for part in arg.split("=", 1))
+            fields.append(key)
+            if key in files:
+                files[key] = value
+            planners += [value] if key == "plan" else []
+        else:
+            fields.append(arg)
+    paths = [str(Path(files["instance"])), str(Path(files["domain"]))]
+    for resolve, key in ((instance_path, "instance"), (domain_path, "domain")):
+        with contextlib.suppress(TampError):
+            paths.append(str(resolve(files[key])))
     # Unprintable text is shown quoted, so that an error stays on one line.
-    return [n if n.isprintable() else repr(n) for n in names if n]
+    shown = [n if n.isprintable() else repr(n) for n in [*fields, *paths]]
+    return [f"error: {name}: " for name in shown] + [f"error: planner {name!r}: " for name in planners]
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -67,12 +88,13 @@ def test_any_command_line_exits_0_1_or_2_with_one_line_naming_the_field_and_a_re
         (base / "existing" / "frames" / "step_000.png").write_bytes(b"previous frame")
         (base / "blocker").write_text("a file")
         before = snapshot(base)
+        command = [*argv, f"out={base / out}" if out else "out="]
         stdout, stderr = io.StringIO(), io.StringIO()
         real_execute = run.execute
         run.execute = quick_execute
         try:
             with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-                status = run.main([*argv, f"out={base / out}" if out else "out="])
+                status = run.main(command)
         finally:
             run.execute = real_execute
         err = stderr.getvalue()
@@ -81,7 +103,7 @@ def test_any_command_line_exits_0_1_or_2_with_one_line_naming_the_field_and_a_re
         if status == 2:
             lines = err.strip().splitlines()
             assert len(lines) == 1 and lines[0].startswith("error: "), err
-            assert any(name in lines[0] for name in fields_named(argv)), (argv, err)
+            assert lines[0].startswith(tuple(refusal_heads(command))), (command, err)
             assert snapshot(base) == before
 
 
