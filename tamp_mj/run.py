@@ -23,12 +23,12 @@ from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
-from tamp_mj.rddl_files import domain_path, instance_path  # noqa: E402
+from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 USAGE = (
     "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-paper] "
-    "[domain=deterministic|stochastic|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
+    f"[domain={'|'.join(DOMAINS)}|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
     "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
 )
 
@@ -37,7 +37,7 @@ MAX_SEED = 2**32 - 1
 
 RUN_OPTIONS: dict[str, Option] = {
     "instance": text("0..3 (the paper's instances) or the path of an instance file (default 0)"),
-    "domain": text("deterministic, stochastic or the path of a domain file (default deterministic)"),
+    "domain": text(f"{', '.join(DOMAINS)} or the path of a domain file (default deterministic)"),
     "plan": text("the planner, also as --plan NAME (default reference)"),
     "seed": integer("the noise of the stochastic domain and the planner's (default 0)", minimum=0, maximum=MAX_SEED),
     "render": boolean("write run.mp4 and frames/ (default true)"),
