@@ -26,8 +26,9 @@ from tamp_mj.errors import PhysicsError
 from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.problem import Problem
 from tamp_mj.scene import Scene, build_scene
-from tamp_mj.simulator import Simulator, Transition
+from tamp_mj.simulator import Simulator
 from tamp_mj.symbolic_state import SymbolicState
+from tamp_mj.transition import Transition
 
 CONTROL_PERIOD = 0.01
 """Seconds of simulated time between two updates of the actuators' set-points (5 physics steps)."""
