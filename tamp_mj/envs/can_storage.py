@@ -69,8 +69,9 @@ class CanStorageEnv(gym.Env):
         return self.observations.encode(self.world.fluents()), self._info()
 
     def step(self, action: dict) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """Applies one step's action in the world; reward = the domain's, plus the shaping term if asked."""
-        grounded = self.actions.decode(action)
+        """Applies one step's action in the world; reward = the domain's, plus the shaping term if asked.
+        An action the space does not contain raises PreconditionError naming the field, and changes nothing."""
+        grounded = self.actions.decode(action, self._steps)
         before = self._state
         step = self.world.step(grounded)
         self._steps += 1

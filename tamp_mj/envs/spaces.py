@@ -7,6 +7,7 @@ variant) gets spaces of its own shape from the same code.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Mapping
 
 import numpy as np
 from gymnasium import spaces
@@ -14,7 +15,7 @@ from gymnasium import spaces
 from tamp_mj.abstraction import FluentValues
 from tamp_mj.actions import Action
 from tamp_mj.episode import rddl_name
-from tamp_mj.errors import UsageError
+from tamp_mj.errors import PreconditionError, UsageError
 from tamp_mj.problem import Problem
 
 POSITION_MARGIN = 1.0
@@ -85,14 +86,34 @@ class ActionLayout:
     encoding: str
     space: spaces.Dict
 
-    def decode(self, action: dict) -> Action:
-        """The grounded action of a space element: the moves, and the true booleans."""
-        moves = np.asarray(action["moves"], dtype=float).reshape(-1)
-        grounded: Action = {name: float(value) for name, value in zip(self.moves, moves)}
+    def checked(self, action: object, step: int = 0) -> dict[str, np.ndarray | int]:
+        """`action` as an element of the space (moves as float64, booleans as bool, primitive as int);
+        PreconditionError naming the field for anything the space does not contain."""
+        parts = tuple(self.space.spaces)
+        if not isinstance(action, Mapping):
+            raise PreconditionError(step, "action", f"must be a dict of {', '.join(parts)}, got {_shown(action)}")
+        for name in parts:
+            if name not in action:
+                raise PreconditionError(step, name, f"missing; this space's actions have {', '.join(parts)}")
+        for name in action:
+            if name not in parts:
+                raise PreconditionError(step, str(name), f"not a part of this space's actions, which have {', '.join(parts)}")
+        element: dict[str, np.ndarray | int] = {"moves": _moves(action["moves"], self.space["moves"], self.moves, step)}
         if self.encoding == "multibinary":
-            chosen = [name for name, bit in zip(self.booleans, np.asarray(action["booleans"]).reshape(-1)) if bit]
+            element["booleans"] = _booleans(action["booleans"], len(self.booleans), step)
         else:
-            index = int(action["primitive"])
+            element["primitive"] = _primitive(action["primitive"], len(self.booleans) + 1, step)
+        return element
+
+    def decode(self, action: object, step: int = 0) -> Action:
+        """The grounded action of a space element: the moves, and the true booleans; PreconditionError
+        naming the field (see `checked`) for anything else."""
+        element = self.checked(action, step)
+        grounded: Action = {name: float(value) for name, value in zip(self.moves, element["moves"])}
+        if self.encoding == "multibinary":
+            chosen = [name for name, bit in zip(self.booleans, element["booleans"]) if bit]
+        else:
+            index = int(element["primitive"])
             chosen = [self.booleans[index - 1]] if index > 0 else []
         grounded.update({name: True for name in chosen})
         return grounded
@@ -129,3 +150,56 @@ def action_layout(problem: Problem, encoding: str = "multibinary") -> ActionLayo
     else:
         parts["primitive"] = spaces.Discrete(len(booleans) + 1)
     return ActionLayout(tuple(moves), tuple(booleans), encoding, spaces.Dict(parts))
+
+
+def _shown(value: object) -> str:
+    """A refused value as a message shows it: short, with its type."""
+    text = repr(value)
+    return f"{text if len(text) <= 60 else text[:57] + '...'} ({type(value).__name__})"
+
+
+def _array(value: object, field: str, step: int) -> np.ndarray:
+    """`value` as a numeric array; PreconditionError for text, None, objects or ragged nesting."""
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError):
+        array = None
+    if array is None or array.dtype.kind not in "biuf":
+        raise PreconditionError(step, field, f"must be an array of numbers, got {_shown(value)}")
+    return array
+
+
+def _moves(value: object, box: spaces.Box, names: tuple[str, ...], step: int) -> np.ndarray:
+    """The moves of an action: one finite real number per real action, within the box."""
+    array = _array(value, "moves", step)
+    if array.dtype.kind == "b":
+        raise PreconditionError(step, "moves", f"must be real numbers, got booleans {array.tolist()}")
+    if array.shape != box.shape:
+        raise PreconditionError(step, "moves", f"must have shape {box.shape} ({', '.join(names)}), got shape {array.shape}")
+    array = array.astype(float)
+    if not np.all(np.isfinite(array)):
+        raise PreconditionError(step, "moves", f"must be finite numbers, got {array.tolist()}")
+    if np.any(array < box.low) or np.any(array > box.high):
+        raise PreconditionError(step, "moves", f"must lie in [{float(box.low.min()):g}, {float(box.high.max()):g}], got {array.tolist()}")
+    return array
+
+
+def _booleans(value: object, count: int, step: int) -> np.ndarray:
+    """The booleans of an action: one 0 or 1 per boolean action."""
+    array = _array(value, "booleans", step)
+    if array.shape != (count,):
+        raise PreconditionError(step, "booleans", f"must have shape ({count},), one 0 or 1 per boolean action, got shape {array.shape}")
+    if not np.all((array == 0) | (array == 1)):
+        raise PreconditionError(step, "booleans", f"must be 0 or 1, got {array.tolist()}")
+    return array == 1
+
+
+def _primitive(value: object, count: int, step: int) -> int:
+    """The primitive of an action: an integer in [0, count)."""
+    if isinstance(value, np.ndarray) and value.shape == ():
+        value = value[()]
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise PreconditionError(step, "primitive", f"must be an integer in [0, {count - 1}], got {_shown(value)}")
+    if not 0 <= int(value) < count:
+        raise PreconditionError(step, "primitive", f"must be an integer in [0, {count - 1}], got {int(value)}")
+    return int(value)
