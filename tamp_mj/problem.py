@@ -16,9 +16,9 @@ from pyRDDLGym.core.debug.exception import RDDLParseError
 from pyRDDLGym.core.parser.parser import RDDLParser
 from pyRDDLGym.core.parser.reader import RDDLReader
 
-from tamp_mj.errors import InstanceError
+from tamp_mj.errors import InstanceError, UsageError
 from tamp_mj.geometry import Rect, footprint
-from tamp_mj.rddl_files import domain_path, instance_path
+from tamp_mj.rddl_files import INSTANCE_NUMBERS, domain_path, instance_path
 from tamp_mj.symbolic_state import SymbolicState
 from tamp_mj.validation import state_violations, validate_fluents
 
@@ -164,9 +164,21 @@ def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
         raise InstanceError(instance, _field_of(error, "objects"), _library_message(error)) from error
 
 
+def _named(value: object, field: str) -> str | Path:
+    """An instance or domain argument as the text or path that names it; UsageError for any other type."""
+    if isinstance(value, (str, Path)):
+        return value
+    if field == "instance" and isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        if value < 0:  # text would make it a file name
+            raise InstanceError(str(value), field, f"unknown instance number; the paper's instances are {INSTANCE_NUMBERS}")
+        return str(int(value))
+    wanted = "an instance number or a path" if field == "instance" else "a domain name or a path"
+    raise UsageError(field, f"must be {wanted}, got {value!r} ({type(value).__name__})")
+
+
 def load_problem(instance: int | str | Path, domain: str | Path = "deterministic") -> Problem:
     """Loads and validates an instance (0 to 3 or a path) of a domain (a name of rddl_files.DOMAINS or a path)."""
-    dom, inst = domain_path(domain), instance_path(instance)
+    dom, inst = domain_path(_named(domain, "domain")), instance_path(_named(instance, "instance"))
     model = _read_model(dom, inst)
     if model.domain_name != "can_storage":
         raise InstanceError(dom, "domain", f"not a can_storage domain (it defines {model.domain_name})")

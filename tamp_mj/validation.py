@@ -63,6 +63,8 @@ def validate_fluents(
 
 def check_state(problem: "Problem", state: SymbolicState) -> None:
     """StateError naming the first fluent of `state` that breaks a rule of the problem's world, and why."""
+    if not isinstance(state, SymbolicState):
+        raise StateError(f"state: must be a SymbolicState, got {type(state).__name__}")
     violation = next(state_violations(problem, state), None)
     if violation is not None:
         fluent, reason = violation

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,9 @@ from tamp_mj.episode import SimulatorWorld, World, WorldStep
 from tamp_mj.errors import UsageError
 from tamp_mj.problem import Problem, load_problem
 from tamp_mj.symbolic_state import SymbolicState
+
+OPTIONS = ("instance", "domain", "booleans", "shaped_reward", "render_mode", "problem")
+"""The environment's keyword options; any other is a UsageError, not Python's TypeError."""
 
 SEED_RANGE = 2**31 - 1
 """Seeds drawn for the world's noise on a reset without a seed come from the environment's own generator."""
@@ -39,10 +43,17 @@ class CanStorageEnv(gym.Env):
         shaped_reward: float = 0.0,
         render_mode: str | None = None,
         problem: Problem | None = None,
+        **unknown: Any,
     ) -> None:
+        if unknown:
+            name = sorted(unknown)[0]
+            close = difflib.get_close_matches(name, OPTIONS, n=1)
+            hint = f"did you mean {close[0]}?" if close else f"the options are {', '.join(OPTIONS)}"
+            raise UsageError(name, f"not an option of this environment; {hint}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UsageError("render_mode", f"must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        if not np.isfinite(shaped_reward) or shaped_reward < 0:
+        if isinstance(shaped_reward, bool) or not isinstance(shaped_reward, (int, float, np.number)) or not (
+                np.isfinite(shaped_reward) and shaped_reward >= 0):
             raise UsageError("shaped_reward", f"must be a finite scale >= 0, got {shaped_reward!r}")
         self.problem = problem if problem is not None else load_problem(instance, domain)
         self.render_mode = render_mode
