@@ -1,5 +1,6 @@
 """A reinforcement-learning baseline on the Gymnasium environments: Stable-Baselines3 PPO and DQN over single primitives.
 
 `python -m tamp_mj.rl train instance=2 algo=ppo steps=300000`, then `... evaluate instance=2 algo=ppo`
-and `... report`; needs the `rl` extra (`pip install -e ".[rl]"`). Details and results: docs/rl.md.
+and `... report`; needs the `rl` extra (a CPU build of torch first, then `pip install -e ".[rl]"`: the
+README's Install). Details and results: docs/rl.md.
 """

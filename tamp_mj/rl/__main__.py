@@ -91,12 +91,13 @@ def help_text() -> str:
     every = {name: option for options in COMMANDS.values() for name, option in options.items()}
     width = max(len(name) for name in every)
     lines += [f"  {name:<{width}}  {option.describe():<22} {option.help}" for name, option in every.items()]
-    lines += ["", "exit status: 0 done, 1 a file could not be read or written, 2 bad input"]
+    lines += ["", "exit status: 0 done, 1 a file could not be read or written, 2 bad input, 130 interrupted"]
     return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Runs a command; 0 on success, 2 on bad input, 1 when a file cannot be written (a one-line error either way)."""
+    """Runs a command; 0 on success, 2 on bad input, 1 when a file cannot be written (a one-line error either
+    way), 130 on Ctrl-C."""
     args = list(sys.argv[1:] if argv is None else argv)
     if args and (args[0] in ("-h", "--help", "help") or any(a in ("-h", "--help") for a in args[1:])):
         print(help_text())
@@ -130,6 +131,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as error:
         print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return 130
     return 0
 
 

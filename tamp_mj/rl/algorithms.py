@@ -20,6 +20,10 @@ HYPERPARAMETERS: dict[str, dict[str, Any]] = {
 
 ENVIRONMENTS_PER_LEARNER = {"ppo": 4, "dqn": 1}
 
+INSTALL = ("install a CPU build of torch first (pip install torch --index-url https://download.pytorch.org/whl/cpu; "
+           "a plain torch from PyPI is a CUDA build of several GB), then pip install -e '.[rl]'")
+"""How to get the rl extra, as the README says: the CPU torch before the extra."""
+
 
 def learner_class(algo: str) -> type:
     """The Stable-Baselines3 class of `algo`; UsageError if it is unknown or the rl extra is not installed."""
@@ -28,5 +32,5 @@ def learner_class(algo: str) -> type:
     try:
         module = importlib.import_module("stable_baselines3")
     except ModuleNotFoundError as error:
-        raise UsageError("algo", f"{algo} needs the rl extra ({error.name} is missing): pip install -e '.[rl]'") from None
+        raise UsageError("algo", f"{algo} needs the rl extra ({error.name} is missing): {INSTALL}") from None
     return getattr(module, algo.upper())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sys
 import time
@@ -12,6 +13,7 @@ import numpy as np
 from tqdm import tqdm
 
 from tamp_mj.errors import UsageError
+from tamp_mj.problem import load_problem
 from tamp_mj.rl.algorithms import learner_class
 from tamp_mj.rl.train import RunConfig, make_env
 
@@ -40,11 +42,14 @@ def evaluate(config: RunConfig, seeds: int, worlds: Sequence[str], domains: Sequ
     for world in worlds:
         if world not in WORLDS:
             raise UsageError("worlds", f"must name {' or '.join(WORLDS)}, got {world!r}")
+    for domain in dict.fromkeys([config.domain, *domains]):  # a bad instance or domain is its own fault, not a missing model's
+        load_problem(config.instance, domain)
+    learner = learner_class(config.algo)
     path = config.folder / "model.zip"
     if not path.is_file():
         raise UsageError("model", f"{path}: no such file; train this run first")
-    model = learner_class(config.algo).load(path, device="cpu")
-    results: dict[str, Any] = {"run": config.name, "model": str(path), "seeds": seeds, "evaluations": []}
+    model = learner.load(path, device="cpu")
+    results: dict[str, Any] = {"run": config.name, "model": str(path), "model_sha256": model_digest(path), "seeds": seeds, "evaluations": []}
     for world in worlds:
         for domain in domains:
             env = make_env(config.instance, domain, physics=world == "physics")
@@ -89,6 +94,23 @@ def table(evaluations: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def load_evaluations(root: Path) -> list[dict[str, Any]]:
-    """Every evaluation.json under `root`, in name order."""
-    return [json.loads(p.read_text()) for p in sorted(Path(root).glob("*/evaluation.json"))]
+def model_digest(path: Path) -> str:
+    """The SHA-256 of a saved model: an evaluation records it to say which model it describes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def load_evaluations(root: Path) -> tuple[list[dict[str, Any]], list[Path]]:
+    """Every evaluation.json under `root` that describes the model.zip beside it, in name order, and the
+    paths of those that do not (the run was trained again, or its model is gone)."""
+    current, stale = [], []
+    for path in sorted(Path(root).glob("*/evaluation.json")):
+        try:
+            evaluation = json.loads(path.read_text())
+        except ValueError:
+            evaluation = None
+        model = path.parent / "model.zip"
+        if isinstance(evaluation, dict) and model.is_file() and evaluation.get("model_sha256") == model_digest(model):
+            current.append(evaluation)
+        else:
+            stale.append(path)
+    return current, stale

@@ -25,4 +25,6 @@ def report(root: Path, png: Path) -> str:
             f"| {run.name} | {s.get('trained_steps', s['config']['steps'])} | {s['wall_seconds']:.0f} | {s['steps_per_second']:.0f} | {s['episodes']} | "
             f"{s['training_successes']} | {'never' if first is None else first} |"
         )
-    return "\n".join(lines) + "\n\n" + table(load_evaluations(root)) + f"\n\n(curves: {png})"
+    evaluations, stale = load_evaluations(root)
+    notes = [f"(not shown: {path} describes no model.zip beside it, an earlier one perhaps: evaluate the run again)" for path in stale]
+    return "\n".join([*lines, "", table(evaluations), *notes, "", f"(curves: {png})"])

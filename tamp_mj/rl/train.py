@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
 import time
@@ -13,6 +14,7 @@ import gymnasium as gym
 
 import tamp_mj.envs  # noqa: F401  (registers the environments)
 from tamp_mj.errors import UsageError
+from tamp_mj.problem import load_problem
 from tamp_mj.rl.algorithms import ENVIRONMENTS_PER_LEARNER, HYPERPARAMETERS, learner_class
 from tamp_mj.rl.curves import WINDOW, Curve, plot_run
 from tamp_mj.rl.primitives import PrimitiveActions
@@ -76,28 +78,48 @@ def _callback(total: int, curve: Curve):
     return CurveCallback()
 
 
+def _forget_evaluation(config: RunConfig) -> None:
+    """Removes the run's evaluation.json, which describes the model a new training replaces (only if `evaluate` wrote it)."""
+    path = config.folder / "evaluation.json"
+    try:
+        written = json.loads(path.read_text()).get("run") == config.name
+    except (OSError, ValueError, AttributeError):
+        return
+    if written:
+        path.unlink()
+
+
 def train(config: RunConfig) -> dict[str, Any]:
     """Trains, saves model.zip, curve.json, curve.png and train.json into the run's folder; returns the summary."""
     learner = learner_class(config.algo)
+    load_problem(config.instance, config.domain)  # bad input is refused before any folder is made
     import stable_baselines3
     import torch
     from stable_baselines3.common.env_util import make_vec_env
 
     # Small networks gain nothing from threads, and the machine is shared.
     torch.set_num_threads(1)
+    created = [p for p in (config.folder, *config.folder.parents) if not p.exists()]
     try:
         config.folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise UsageError("out", f"cannot create {config.folder}: {error.strerror or error}") from None
-    envs = make_vec_env(
-        lambda: make_env(config.instance, config.domain, config.shaped),
-        n_envs=ENVIRONMENTS_PER_LEARNER[config.algo], seed=config.seed,
-    )
-    model = learner("MlpPolicy", envs, seed=config.seed, verbose=0, **HYPERPARAMETERS[config.algo])
-    curve = Curve()
-    started = time.perf_counter()
-    model.learn(total_timesteps=config.steps, callback=_callback(config.steps, curve))
+    try:
+        envs = make_vec_env(
+            lambda: make_env(config.instance, config.domain, config.shaped),
+            n_envs=ENVIRONMENTS_PER_LEARNER[config.algo], seed=config.seed,
+        )
+        model = learner("MlpPolicy", envs, seed=config.seed, verbose=0, **HYPERPARAMETERS[config.algo])
+        curve = Curve()
+        started = time.perf_counter()
+        model.learn(total_timesteps=config.steps, callback=_callback(config.steps, curve))
+    except BaseException:  # Ctrl-C included: a training that saved nothing leaves no folder behind
+        for folder in created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
     wall = time.perf_counter() - started
+    _forget_evaluation(config)
     model.save(config.folder / "model.zip")
     (config.folder / "curve.json").write_text(json.dumps(asdict(curve)))
     plot_run(curve, f"{config.name} ({config.steps} steps)", config.folder / "curve.png")
