@@ -72,3 +72,14 @@ class RunsLost(TampError):
         self.recorded = recorded
         self.reason = reason
         super().__init__(f"{self.path}: {reason}; {recorded} other runs recorded, run the sweep again to retry the lost ones")
+
+
+class RecordError(TampError):
+    """A line of a sweep's results file that is JSON but no record of a run: the report cannot read it."""
+
+    def __init__(self, path: str | Path, line: int, field: str, reason: str) -> None:
+        self.path = Path(path)
+        self.line = line
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{_shown(str(self.path))}:{line}: {field}: {reason}")

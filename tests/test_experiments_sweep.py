@@ -40,7 +40,7 @@ def test_sweeps_run_in_parallel_worker_processes(tmp_path):
 
 
 def _record(weight, success, steps, domain="deterministic"):
-    spec = {"planner": "jaxplan-paper", "instance": 0, "domain": domain, "weight": weight, "seed": 0}
+    spec = {"planner": "jaxplan-paper", "instance": 0, "domain": domain, "weight": weight, "lr": 0.1, "seed": 0}
     return {"spec": spec, "result": {"success": success, "steps": steps}}
 
 

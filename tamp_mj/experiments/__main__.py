@@ -8,9 +8,11 @@ import sys
 from functools import partial
 from pathlib import Path
 
-from tamp_mj.errors import RunsLost, TampError, UsageError
+from tamp_mj.errors import RecordError, RunsLost, TampError, UsageError
 from tamp_mj.experiments import grids
 from tamp_mj.experiments.closed_loop import run_episode
+from tamp_mj.experiments.interrupts import delivered_interrupts
+from tamp_mj.experiments.ray_backend import require_ray
 from tamp_mj.experiments.records import read_records
 from tamp_mj.experiments.report import write_report
 from tamp_mj.experiments.sweep import run_sweep
@@ -79,10 +81,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--address", default=None, help="a Ray cluster's address (default: start Ray locally)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args(argv)
+    if args.address is not None and args.backend != "ray":
+        parser.error("--address: needs --backend ray (the process pool runs here)")
     scale = "full" if args.full else "scaled"
     paths = [args.out / f"{name}_{scale}.jsonl" for name in args.only]
     status = 0
     try:
+        if args.backend == "ray" and args.command in ("all", "run"):
+            require_ray()  # before --out is made
         _results_folder(args.out, args.command, scale)
         if args.command in ("all", "run"):
             for name, path in zip(args.only, paths):
@@ -95,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name}: {ran} new runs")
         if args.command in ("all", "report"):
             print(f"wrote {write_report(args.out, scale)}")
-    except UsageError as error:
+    except (UsageError, RecordError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     except (TampError, OSError) as error:
@@ -110,4 +116,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with delivered_interrupts():
+        status = main()
+    sys.exit(status)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
+from types import ModuleType
 from typing import Any, Mapping, Sequence
 
 from tqdm import tqdm
@@ -23,10 +24,7 @@ def run_on_ray(run: RunFunction, todo: Sequence[Mapping[str, Any]], path: Path, 
 
     Without an address a local Ray is started with `processes` CPUs, its workers importing what this
     process imports; with one, tamp_mj must be installed on the cluster's nodes."""
-    try:
-        import ray
-    except ImportError:
-        raise UsageError("--backend", "ray is not installed; pip install -e '.[ray]'") from None
+    ray = require_ray()
     died: list[Death] = []
     started = not ray.is_initialized()
     if started:
@@ -62,6 +60,15 @@ def run_on_ray(run: RunFunction, todo: Sequence[Mapping[str, Any]], path: Path, 
     if died:
         raise runs_lost(path, len(todo), died)
     return len(todo)
+
+
+def require_ray() -> ModuleType:
+    """The ray module; UsageError('--backend') if the ray extra is not installed."""
+    try:
+        import ray
+    except ImportError:
+        raise UsageError("--backend", "ray is not installed; pip install -e '.[ray]'") from None
+    return ray
 
 
 def _first_line(error: Exception) -> str:

@@ -7,6 +7,9 @@ import os
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
+from tamp_mj.errors import RecordError
+from tamp_mj.experiments.record_shape import record_problem
+
 
 def run_key(spec: Mapping[str, Any]) -> str:
     """The identity of a run: its spec, with keys sorted, as one JSON string."""
@@ -24,6 +27,27 @@ def read_records(path: Path) -> list[dict[str, Any]]:
         except json.JSONDecodeError:
             continue
     return records
+
+
+def read_results(path: Path) -> tuple[list[dict[str, Any]], list[int]]:
+    """A results file as a report reads it: its records, and the numbers of the lines that are no JSON
+    (cut off, overwritten); RecordError naming the line and the field for a JSON line that is no run's record."""
+    if not path.is_file():
+        return [], []
+    records, unreadable = [], []
+    for number, line in enumerate(path.read_text(encoding="utf-8", errors="replace").splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            unreadable.append(number)
+            continue
+        problem = record_problem(record)
+        if problem is not None:
+            raise RecordError(path, number, *problem)
+        records.append(record)
+    return records, unreadable
 
 
 def repair(path: Path) -> int:

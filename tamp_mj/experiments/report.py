@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import statistics
+import sys
 from pathlib import Path
 
 from tamp_mj.experiments import claims as C
 from tamp_mj.experiments import figures as F
 from tamp_mj.experiments.grids import BEST, FAMILIES
-from tamp_mj.experiments.records import read_records
+from tamp_mj.experiments.records import read_results
+
+RESULTS = ("paper", "best", "best_nondef1", "weights", "ours", "episodes")
+"""The results files of the sweeps the report draws, besides the side-by-side families' (grids.FAMILIES)."""
 
 FAMILY_OF = {domain: family for family, domains in FAMILIES.items() for domain in domains}
 
@@ -58,9 +62,8 @@ def _family(record) -> str:
     return f"{FAMILY_OF[record['spec']['domain']]} domain"
 
 
-def _side_by_side(out: Path, scale: str) -> list[str]:
+def _side_by_side(out: Path, scale: str, by_family: dict[str, list]) -> list[str]:
     """Fig. 7, the instance-2 weight sweep and Fig. 8 from both domain families, and the paper's findings beside them."""
-    by_family = {family: read_records(out / f"{family}_{scale}.jsonl") for family in FAMILIES}
     runs = [r for records in by_family.values() for r in records]
     if not runs:
         return []
@@ -92,13 +95,24 @@ def _side_by_side(out: Path, scale: str) -> list[str]:
 
 
 def write_report(out: Path, scale: str) -> Path:
-    """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path."""
-    grid = read_records(out / f"paper_{scale}.jsonl")
-    best = read_records(out / f"best_{scale}.jsonl") + read_records(out / f"best_nondef1_{scale}.jsonl")
-    weights = read_records(out / f"weights_{scale}.jsonl")
-    ours = read_records(out / f"ours_{scale}.jsonl")
-    episodes = read_records(out / f"episodes_{scale}.jsonl")
-    sections = [f"# JaxPlan results ({scale} grid)\n"] + _side_by_side(out, scale)
+    """Writes the PNG figures and results_<scale>.md under `out` and returns the markdown's path.
+
+    Every results file is read before any figure is drawn: a line that is no JSON is named on stderr
+    and in the page, and left out of the counts; a JSON line that is no run's record is a RecordError."""
+    files = {name: out / f"{name}_{scale}.jsonl" for name in (*RESULTS, *FAMILIES)}
+    results, unreadable = {}, []
+    for name, path in files.items():
+        results[name], lines = read_results(path)
+        unreadable += [f"{path.name}:{line}" for line in lines]
+    for where in unreadable:
+        print(f"{out / where}: not a JSON record (cut off or overwritten); left out of the report", file=sys.stderr)
+    grid, weights, ours, episodes = results["paper"], results["weights"], results["ours"], results["episodes"]
+    best = results["best"] + results["best_nondef1"]
+    sections = [f"# JaxPlan results ({scale} grid)\n"]
+    if unreadable:
+        sections.append(f"**{len(unreadable)} lines that are no JSON record are left out of every count below:** "
+                        f"{', '.join(unreadable)}.\n")
+    sections += _side_by_side(out, scale, {family: results[family] for family in FAMILIES})
     if grid:
         table = F.plan_length_per_weight(grid)
         F.plot_weight(table, out / f"fig7_weight_{scale}.png")
