@@ -138,3 +138,24 @@ def test_ctrl_c_while_jax_collects_garbage_stops_an_inline_sweep_with_one_line_a
     said = [line for line in seen.decode().replace("\r", "\n").splitlines()
             if line.strip() and line != "collecting" and not line.startswith("best_scaled")]  # the stand-in's and the bar's
     assert child.returncode == 130 and said == ["interrupted, 0 runs kept"]
+
+
+CRASHING_TEARDOWN_SWEEP = textwrap.dedent("""
+    import atexit, faulthandler, runpy, sys
+    from tamp_mj.experiments import grids, tasks
+
+    def run(spec):
+        atexit.register(faulthandler._sigsegv)  # a teardown that crashes, as issue 18 saw after an interrupt
+        raise KeyboardInterrupt
+
+    grids.best_config = lambda scale: [{"planner": "stand-in", "seed": 0}]
+    tasks.plan_once = run
+    sys.argv = ["tamp_mj.experiments", "run", "--only", "best", "--processes", "1", "--out", sys.argv[1]]
+    runpy.run_module("tamp_mj.experiments", run_name="__main__")
+""")
+
+
+def test_an_interrupted_sweep_exits_130_without_the_interpreters_teardown(tmp_path):
+    done = subprocess.run([sys.executable, "-c", CRASHING_TEARDOWN_SWEEP, str(tmp_path / "out")], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 130 and done.stderr.strip().splitlines()[-1] == "interrupted, 0 runs kept"

@@ -118,4 +118,11 @@ def main(argv: list[str] | None = None) -> int:
 if __name__ == "__main__":
     with delivered_interrupts():
         status = main()
+    if status == 130:
+        # Issue 18 saw an interrupted inline sweep crash (SIGSEGV, exit 139) after its last line was printed,
+        # so in the interpreter's teardown, where JAX's atexit clean-up destroys the XLA client. Every
+        # record is on disk by now and the workers have ended: skip the teardown.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
     sys.exit(status)
