@@ -216,6 +216,8 @@ class PlanCall:
     seconds: float
     info: dict = field(default_factory=dict)
     """The planner's details (search, optimiser, timings), without a training curve's every point."""
+    error: str | None = None
+    """Why the call failed (it returned no plan), or None."""
 
 
 @dataclass
@@ -260,11 +262,15 @@ def run_episode(
         try:
             result = plan(state, len(episode.plans))
         except (PlanningError, PreconditionError) as error:
-            episode.planning_seconds += time.perf_counter() - started
+            seconds = time.perf_counter() - started
+            episode.planning_seconds += seconds
+            info = getattr(error, "info", {})
+            episode.plans.append(PlanCall(
+                str(info.get("planner", "")), len(episode.steps), 0, seconds, _details(info), error=str(error)
+            ))
             return _stopped(episode, Stop.PLANNER_FAILED, f"the planner failed after {len(episode.steps)} steps: {error}", error)
         episode.planning_seconds += time.perf_counter() - started
-        details = {key: value for key, value in result.info.items() if key != "curve"}
-        episode.plans.append(PlanCall(result.planner, len(episode.steps), len(result.actions), result.plan_seconds, details))
+        episode.plans.append(PlanCall(result.planner, len(episode.steps), len(result.actions), result.plan_seconds, _details(result.info)))
         actions = result.actions[:replan] if replan else result.actions
         if not actions:
             return _stopped(episode, Stop.EMPTY_PLAN, "the planner returned an empty plan")
@@ -280,10 +286,10 @@ def run_episode(
                 return _stopped(episode, Stop.GOAL, "the goal was reached")
             if stop_at_mismatch and not step.consistent:
                 return _stopped(episode, Stop.MISMATCH, "the mirror disagreed (on_mismatch=stop)")
-        if not replan:
-            return episode
         if len(episode.steps) >= horizon:
             break
+        if not replan:
+            return episode
         no_state: StateError | None = None
         try:
             state = world.state()
@@ -302,6 +308,11 @@ def run_episode(
         if on_replan is not None:
             on_replan(len(episode.steps))
     return _stopped(episode, Stop.HORIZON, f"the horizon ({horizon} steps) was reached")
+
+
+def _details(info: Mapping[str, Any]) -> dict:
+    """A planner's details as an episode keeps them: all but a training curve's every point."""
+    return {key: value for key, value in info.items() if key != "curve"}
 
 
 def _stopped(episode: Episode, stop: Stop, reason: str, error: Exception | None = None) -> Episode:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Mapping
 
 
 def _shown(text: str) -> str:
@@ -40,6 +41,11 @@ class PreconditionError(TampError):
 
 class PlanningError(TampError):
     """A planner that cannot produce a plan for the problem it was given."""
+
+    def __init__(self, message: str, info: Mapping[str, Any] | None = None) -> None:
+        self.info = dict(info or {})
+        """What the failed call measured (search statistics, seconds), as a PlanResult's info holds it."""
+        super().__init__(message)
 
 
 class PhysicsError(TampError):

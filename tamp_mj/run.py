@@ -15,11 +15,12 @@ from typing import Any, Sequence  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from tamp_mj import interrupts  # noqa: E402
 from tamp_mj.abstraction import read_fluents  # noqa: E402
 from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode  # noqa: E402
 from tamp_mj.errors import TampError, UsageError  # noqa: E402
 from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate  # noqa: E402
-from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
+from tamp_mj.output_dir import ARTIFACTS, OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
@@ -240,8 +241,8 @@ def execute(options: Options, log=print) -> RunResult:
         physics_seconds=executor.timing.physics,
         rendering_seconds=rendering,
         sim_seconds=executor.timing.sim,
-        plans=[{"planner": p.planner, "from_step": p.from_step, "steps": p.steps, "seconds": p.seconds, "info": p.info}
-               for p in episode.plans],
+        plans=[{"planner": p.planner or options.plan, "from_step": p.from_step, "steps": p.steps, "seconds": p.seconds,
+                "info": p.info, "error": p.error} for p in episode.plans],
         stopped_because=episode.reason,
         video=recorder.video if recorder is not None else None,
         stop=episode.stop.value,
@@ -288,7 +289,8 @@ def summary(result: RunResult) -> str:
     consistent = sum(r.consistent for r in records)
     return "\n".join([
         f"goal reached: {_yes(result.goal_reached)} (in physics: {_yes(result.goal_reached_in_physics)}); stopped because {result.stopped_because}",
-        f"steps: {len(records)}; mirror agreed at {consistent}/{len(records)} ({100 * consistency_rate(records):.1f} %)",
+        f"steps: {len(records)}; mirror agreed at {consistent}/{len(records)}"
+        + (f" ({100 * consistency_rate(records):.1f} %)" if records else ""),
         f"wall time: planning {result.planning_seconds:.2f} s, physics {result.physics_seconds:.2f} s "
         f"({result.sim_seconds:.1f} s simulated), rendering {result.rendering_seconds:.2f} s",
     ])
@@ -316,7 +318,7 @@ def report(result: RunResult) -> dict[str, Any]:
         "stop": result.stop,
         "steps": len(result.records),
         "consistent_steps": sum(r.consistent for r in result.records),
-        "consistency_rate": consistency_rate(result.records),
+        "consistency_rate": consistency_rate(result.records) if result.records else None,  # no rate over no steps
         "wall_seconds": {
             "planning": result.planning_seconds,
             "physics": result.physics_seconds,
@@ -352,31 +354,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "-h" in argv or "--help" in argv:
         print(help_text(argv))
         return 0
+    with interrupts.catch_interrupts():
+        return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
+    output = None
     try:
         options = parse_args(argv)
-        output = OutputDir.prepare(options.out)
-    except TampError as error:
-        return _bad_input(error)
-    try:
+        output = OutputDir.prepare(options.out, ARTIFACTS if options.render else ("report.json",))
         # The run writes into the staging directory; the previous run's files stay until it is done.
         result = execute(replace(options, out=output.staging))
         print(summary(result))
         write_json(output.staging / "report.json", report(result))
-    except TampError as error:
-        output.discard()
-        return _bad_input(error)
-    except OSError as error:
-        output.discard()
-        print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        output.discard()
-        print(f"interrupted; {options.out} is as the previous run left it", file=sys.stderr)
-        return 130
-    except BaseException:
-        output.discard()
+        with interrupts.deferred():
+            # A Ctrl-C that a library swallowed (JAX's garbage-collector callback) still stops the run here.
+            interrupts.check()
+            replaced = output.commit()
+    except BaseException as error:
+        with interrupts.deferred():
+            if output is not None:
+                output.discard()
+        if isinstance(error, TampError):
+            return _bad_input(error)
+        if isinstance(error, OSError):
+            print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
+            return 1
+        if isinstance(error, KeyboardInterrupt):
+            where = f"; {options.out} is as the previous run left it" if output is not None else ""
+            print(f"interrupted{where}", file=sys.stderr)
+            return 130
         raise
-    replaced = output.commit()
     if replaced:
         print(f"replaced the previous run's {', '.join(replaced)} in {options.out}", file=sys.stderr)
     written = [options.out / "report.json"] + ([options.out / result.video.name] if result.video else [])

@@ -12,7 +12,7 @@ import pytest
 
 from tamp_mj import run
 from tamp_mj.errors import PlanningError
-from tamp_mj.output_dir import STAGING_PREFIX
+from tamp_mj.output_dir import MANIFEST, STAGING_PREFIX
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -30,6 +30,7 @@ def previous_run(tmp_path) -> Path:
     (out / "run.mp4").write_bytes(b"previous video" * 1000)
     (out / "frames" / "step_050.png").write_bytes(b"previous frame")
     (out / "report.json").write_text('{"previous": true}')
+    (out / MANIFEST).write_text(json.dumps({"files": ["frames/step_050.png", "report.json", "run.mp4"], "directories": ["frames"]}))
     (out / "notes.txt").write_text("the user's own file")
     return out
 
@@ -81,10 +82,11 @@ def test_a_failed_run_leaves_the_previous_runs_files_and_no_staging_directory(pr
 
 def test_a_new_run_replaces_every_file_of_the_previous_run_and_keeps_other_files(previous_run, capsys):
     assert run.main(["instance=0", "render=false", f"out={previous_run}"]) == 0
-    assert sorted(snapshot(previous_run)) == ["notes.txt", "report.json"]  # no stale video or frames
+    assert sorted(snapshot(previous_run)) == [MANIFEST, "notes.txt", "report.json"]  # no stale video or frames
     assert json.loads((previous_run / "report.json").read_text())["goal_reached"]
     assert "replaced the previous run's frames, report.json, run.mp4" in capsys.readouterr().err
-    assert not list(previous_run.glob(".tamp_mj-*"))
+    assert [p.name for p in previous_run.glob(".tamp_mj-*")] == [MANIFEST]
+    assert json.loads((previous_run / MANIFEST).read_text()) == {"files": ["report.json"], "directories": []}
 
 
 def test_an_output_directory_made_for_a_refused_run_is_removed_again(tmp_path):
@@ -131,3 +133,30 @@ def test_an_existing_directory_nobody_can_write_in_is_refused_before_the_run(cap
     monkeypatch.setattr(run, "execute", lambda *a, **k: pytest.fail("the run started"))
     assert run.main(["render=false", "out=/proc/self"]) == 2  # not writable even for root
     assert capsys.readouterr().err.startswith("error: out: cannot write in /proc/self")
+
+
+def test_a_run_leaves_the_users_own_frames_folder_that_it_does_not_write(tmp_path, capsys):
+    out = tmp_path / "d"
+    (out / "frames").mkdir(parents=True)
+    (out / "frames" / "mine.png").write_text("x")
+    assert run.main(["instance=0", "render=false", f"out={out}"]) == 0
+    assert (out / "frames" / "mine.png").read_text() == "x"
+
+
+@pytest.mark.parametrize("mine", ["report.json", "run.mp4", "frames/mine.png", "frames/step_000.png"])
+def test_a_run_that_would_overwrite_a_file_no_run_wrote_is_refused_before_it_starts(tmp_path, capsys, monkeypatch, mine):
+    monkeypatch.setattr(run, "execute", lambda *a, **k: pytest.fail("the run started"))
+    out = tmp_path / "d"
+    (out / mine).parent.mkdir(parents=True, exist_ok=True)
+    (out / mine).write_text("the user's")
+    before = snapshot(out)
+    assert run.main(["instance=0", "render=true", f"out={out}"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: out: {out / mine.split('/')[0]}") and "was not written by a run" in err
+    assert snapshot(out) == before
+
+
+def test_a_file_the_user_puts_into_a_runs_frames_folder_is_never_deleted(previous_run, capsys):
+    (previous_run / "frames" / "mine.png").write_text("x")
+    assert run.main(["instance=0", "render=false", f"out={previous_run}"]) == 0
+    assert sorted(snapshot(previous_run)) == [MANIFEST, "frames/mine.png", "notes.txt", "report.json"]
