@@ -34,7 +34,7 @@ class Dynamics:
         with float64():
             self.task = task
             self.exact: CompiledModel = exact_model(task)
-            self.relaxed: CompiledModel = relaxed_model(task, weight)
+            self._relaxed: CompiledModel | None = None
             self.weight = weight
             self.layout = [(name, task.action_shape(name)) for name in task.real_actions]
             self.dims = int(sum(int(np.prod(shape)) for _, shape in self.layout))
@@ -43,16 +43,34 @@ class Dynamics:
             # The state fluents a move can change continuously, and the others.
             self.real_states = tuple(n for n in task.state_names if ranges[n] in ("real", "int"))
             self._bool_states = tuple(n for n in task.state_names if ranges[n] not in ("real", "int"))
-            self._weighted = tuple(k for k, owner in self.relaxed.overrides.items()
-                                   if owner == "SigmoidRelational" and k in self.relaxed.params)
-            self._constants = {
-                "exact": (self.exact.non_fluents, self.exact.params),
-                "relaxed": (self.relaxed.non_fluents, self.relaxed.params),
-            }
+            self._constants = {"exact": (self.exact.non_fluents, self.exact.params)}
             self._macro = jax.jit(jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)))
             self._step = jax.jit(jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)))
             self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
-            self.compile_seconds = self.exact.seconds + self.relaxed.seconds
+
+    @property
+    def relaxed(self) -> CompiledModel:
+        """JaxPlan's relaxed step, compiled on first use: a search that sampling serves alone never pays for it."""
+        return self.compile_relaxed()
+
+    def compile_relaxed(self) -> CompiledModel:
+        """The relaxed step, compiled now if it was not yet."""
+        if self._relaxed is None:
+            with float64():
+                self._relaxed = relaxed_model(self.task, self.weight)
+            self._constants["relaxed"] = (self._relaxed.non_fluents, self._relaxed.params)
+        return self._relaxed
+
+    @property
+    def _weighted(self) -> tuple:
+        """The relaxed model's sigmoid weights, which the refinement anneals."""
+        return tuple(k for k, owner in self.relaxed.overrides.items()
+                     if owner == "SigmoidRelational" and k in self.relaxed.params)
+
+    @property
+    def compile_seconds(self) -> float:
+        """Seconds spent compiling the models so far (the relaxed one only once used)."""
+        return self.exact.seconds + (self._relaxed.seconds if self._relaxed is not None else 0.0)
 
     # ---- moves as flat vectors ------------------------------------------------
 
@@ -176,6 +194,7 @@ class Dynamics:
 
         Returns every iterate (batch, iterations + 1, dims), the first being `start`, and its relaxed objective.
         """
+        self.compile_relaxed()  # before the refiner's arguments are flattened
         schedule = self.weight * (final_weight / self.weight) ** (np.arange(iterations + 1) / max(iterations, 1))
         with float64():
             moves, value = self._refiner(iterations)(self._constants, states, booleans, has_boolean, start,

@@ -19,7 +19,7 @@ from tamp_mj.planners.tamp.plan import Step, rollout, same_state
 from tamp_mj.planners.tamp.postprocess import merge_concurrent, shorten, tidy_moves
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
-from tamp_mj.planners.tamp.search import Search
+from tamp_mj.planners.tamp.search import Search, SearchFailed
 from tamp_mj.planners.tamp.task import State, Task
 from tamp_mj.planners.tamp.whole_plan import optimise_plan
 from tamp_mj.problem import Problem
@@ -68,8 +68,13 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         sampling=opts.sampling,
     )
     log(f"searching with the {heuristic.name} heuristic ...")
-    search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
-                    opts.move_successors, opts.expand_batch, opts.progress, opts.retries).run(start)
+    try:
+        search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
+                        opts.move_successors, opts.expand_batch, opts.progress, opts.retries).run(start)
+    except SearchFailed as failure:
+        failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
+                        "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}
+        raise
     first_plan = time.perf_counter() - started
     macros = shorten(dynamics, start, search.macros) if opts.shorten else search.macros
     steps = tidy_moves(dynamics, start, [s for m in macros for s in m])
@@ -79,8 +84,8 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         "reused": False,
         "time_to_first_plan": first_plan,
         "compile_seconds": compile_seconds,
-        "search": {"heuristic": heuristic.name, "expanded": search.expanded, "generated": search.generated,
-                   "seconds": search.seconds, "steps": len(search.steps), "after_shortening": len(steps)},
+        "search": {"heuristic": heuristic.name, "expanded": search.expanded, "resampled": search.resampled,
+                   "refined": search.refined, "generated": search.generated, "seconds": search.seconds, "steps": len(search.steps), "after_shortening": len(steps)},
         "proposer": proposer.stats.as_dict(),
     }
     if _runs_jaxplan(opts.jaxplan, task) and any(s.is_move for s in steps):

@@ -13,6 +13,9 @@ from tamp_mj.planners.tamp.dynamics import BATCH, Dynamics
 from tamp_mj.planners.tamp.snapping import sensitivity, snap
 from tamp_mj.planners.tamp.task import BooleanAction, State
 
+# Samples per request that the cheap stage snaps when none of them works as drawn.
+SNAPPED = 8
+
 
 @dataclass(frozen=True)
 class Proposal:
@@ -32,6 +35,8 @@ class ProposerStats:
     """
 
     requests: int = 0
+    sampled: int = 0
+    refined: int = 0
     screened_out: int = 0
     found: int = 0
     by_sampling: int = 0
@@ -45,7 +50,7 @@ class ProposerStats:
     def as_dict(self) -> dict:
         """The stats, JSON-ready."""
         return {
-            "requests": self.requests, "screened_out": self.screened_out, "found": self.found, "by_sampling": self.by_sampling,
+            "requests": self.requests, "sampled": self.sampled, "refined": self.refined, "screened_out": self.screened_out, "found": self.found, "by_sampling": self.by_sampling,
             "by_gradient": self.by_gradient, "by_snapping": self.by_snapping, "calls": self.calls,
             "batch": BATCH, "gradient_iterations": self.gradient_iterations,
             "seconds_per_gradient_iteration": self.gradient_seconds / max(self.gradient_iterations, 1),
@@ -75,8 +80,65 @@ class MoveProposer:
         self._bound = self.task.scale
 
     def propose(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal] | None]:
-        """Per request, the moves found: at most one for a boolean, up to `move_successors` for a move alone;
-        None for a request screened out.
+        """Both stages in turn: sampling (and snapping) first, the gradient for the requests it left unsolved."""
+        results: list[list[Proposal] | None] = list(self.sample(requests))
+        unsolved = [i for i, found in enumerate(results) if not found]
+        for i, found in zip(unsolved, self.refine([requests[i] for i in unsolved])):
+            results[i] = found
+        return results
+
+    def sample(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal]]:
+        """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
+
+        [] where neither found a move: the request is left for `refine`. For a boolean at
+        most one move (the shortest working sample), for a move alone up to
+        `move_successors` of each kind.
+        """
+        if not requests:
+            return []
+        dyn, k = self.dynamics, self.samples
+        starts = self._samples(requests)
+        rows = len(requests) * k
+        states, booleans, has_boolean = self._rows(requests, rows)
+        moves = np.concatenate(starts)
+        works = dyn.macro(states, moves, booleans, has_boolean)[0].reshape(len(requests), k)
+        self.stats.requests += len(requests)
+        self.stats.sampled += len(requests)
+        results: list[list[Proposal]] = []
+        need_snap = [i for i, (_, b) in enumerate(requests) if b is None or not works[i].any()]
+        snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
+        for i, (_, boolean) in enumerate(requests):
+            ok = starts[i][works[i]]
+            # The shortest working move first: it disturbs the least of what the plan has not planned yet.
+            ok = ok[np.argsort(np.abs(ok).sum(axis=1), kind="stable")]
+            found = [Proposal(m, 0, "sampling") for m in ok]
+            snapped = [Proposal(m, None, "snapping") for m in snaps.get(i, ())]
+            if boolean is None:
+                results.append(_distinct(found[:self.move_successors] + snapped[:self.move_successors]))
+                continue
+            chosen = (found or snapped)[:1]
+            if chosen:
+                self._count(chosen[0])
+            results.append(chosen)
+        return results
+
+    def _snapped_samples(self, requests, starts) -> list[np.ndarray]:
+        """Per request, the snapped variants of its first SNAPPED samples that the exact model accepts (shortest first)."""
+        if not requests or self.snap_radius <= 0.0:
+            return [np.zeros((0, self.dynamics.dims)) for _ in requests]
+        k = min(SNAPPED, self.samples)
+        states, booleans, has_boolean = self._rows(requests, len(requests) * k, k)
+        variants, works = self._snapped(requests, states, booleans, has_boolean,
+                                        np.concatenate([s[:k] for s in starts]), k)
+        out = []
+        for i in range(len(requests)):
+            found = variants[i * k:(i + 1) * k][works[i * k:(i + 1) * k]]
+            out.append(found[np.argsort(np.abs(found).sum(axis=1), kind="stable")])
+        return out
+
+    def refine(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal] | None]:
+        """The gradient stage, per request: the moves found, at most one for a boolean, up to
+        `move_successors` for a move alone; None for a request screened out.
 
         A request whose relaxed objective is exactly 0 at every sample is dropped unrefined:
         a condition of its boolean that no move changes is false (a can on another shelf,
@@ -85,9 +147,11 @@ class MoveProposer:
         """
         if not requests:
             return []
+        self.stats.refined += len(requests)
+        if self.iterations == 0:
+            return [[] for _ in requests]
         starts = self._samples(requests)
         live = self._screen(requests, starts) if self.screen else list(range(len(requests)))
-        self.stats.requests += len(requests)
         self.stats.screened_out += len(requests) - len(live)
         results: list[list[Proposal] | None] = [None for _ in requests]
         per_call = max(1, BATCH // self.samples)
@@ -109,9 +173,7 @@ class MoveProposer:
         box = [self.rng.uniform(-self.sample_range, self.sample_range, (k, dims)) for _ in requests]
         if self.sampling == "box" or not requests:
             return box
-        unique = {id(s): s for s, _ in requests}
-        order = list(unique)
-        base, rates = sensitivity(self.dynamics, batch_states([unique[i] for i in order], self.task.state_names, len(order)))
+        order, base, rates = self._sensitivity(requests)
         low, high = float(self.task.landmarks.min()), float(self.task.landmarks.max())
         starts = []
         for (state, _), drawn in zip(requests, box):
@@ -125,6 +187,13 @@ class MoveProposer:
             starts.append(start)
         return starts
 
+    def _sensitivity(self, requests):
+        """The exact model's rates at each distinct state of `requests`: (state ids in order, values, rates)."""
+        unique = {id(s): s for s, _ in requests}
+        order = list(unique)
+        base, rates = sensitivity(self.dynamics, batch_states([unique[i] for i in order], self.task.state_names, len(order)))
+        return order, base, rates
+
     def _screen(self, requests, starts) -> list[int]:
         """The requests whose relaxed objective is nonzero at some sample."""
         dyn, k = self.dynamics, self.samples
@@ -132,10 +201,16 @@ class MoveProposer:
         values = dyn.objective(states, np.concatenate(starts), booleans, has_boolean).reshape(len(requests), k)
         return [i for i in range(len(requests)) if np.abs(values[i]).max() > 0.0]
 
-    def _rows(self, requests, size: int):
-        """The batch rows of `requests`, `samples` rows each, padded to `size`."""
-        dyn, task, k = self.dynamics, self.task, self.samples
-        states = batch_states([s for s, _ in requests for _ in range(k)], task.state_names, size)
+    def _rows(self, requests, size: int, per_request: int | None = None):
+        """The batch rows of `requests`, `per_request` rows each (`samples` if None), padded to `size`."""
+        dyn, task = self.dynamics, self.task
+        k = self.samples if per_request is None else per_request
+        unique = {id(s): s for s, _ in requests}
+        order = {key: i for i, key in enumerate(unique)}
+        index = np.repeat([order[id(s)] for s, _ in requests], k)
+        index = np.concatenate([index, np.full(size - len(index), index[-1])])
+        distinct = batch_states(list(unique.values()), task.state_names, len(unique))
+        states = {n: v[index] for n, v in distinct.items()}
         booleans = {n: np.zeros((size,) + task.action_shape(n), bool) for n in dyn.boolean_names}
         has_boolean = np.zeros(size, bool)
         for i, (_, boolean) in enumerate(requests):
@@ -173,15 +248,19 @@ class MoveProposer:
             results.append(found)
         return results
 
-    def _snapped(self, requests, states, booleans, has_boolean, final):
+    def _snapped(self, requests, states, booleans, has_boolean, final, per_request: int | None = None):
         """Snapped variants of every final move, (rows, variants, dims), and which of them the exact model accepts."""
-        dyn, k = self.dynamics, self.samples
+        dyn = self.dynamics
+        k = self.samples if per_request is None else per_request
         size = len(final)
         if self.snap_radius <= 0.0:
             return np.zeros((size, 0, dyn.dims)), np.zeros((size, 0), bool)
         per_request = [np.repeat(self._landmarks(s)[None], k, axis=0) for s, _ in requests]
         landmarks = np.concatenate(per_request + [np.repeat(per_request[-1][:1], size - len(requests) * k, axis=0)])
-        variants = snap(dyn, states, final, landmarks, self.snap_radius)
+        order, base, rates = self._sensitivity(requests)
+        per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
+        per_row = np.concatenate([per_row, np.full(size - len(per_row), per_row[-1])])
+        variants = snap(dyn, states, final, landmarks, self.snap_radius, rates=(base[per_row], rates[per_row]))
         count = variants.shape[1]
         valid = ~np.isnan(variants).any(axis=2)
         repeat = lambda tree: {n: np.repeat(v, count, axis=0) for n, v in tree.items()}

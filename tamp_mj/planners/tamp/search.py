@@ -6,7 +6,7 @@ import heapq
 import itertools
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -20,20 +20,30 @@ from tamp_mj.planners.tamp.task import BooleanAction, State, Task
 
 Heuristic = Callable[[dict], np.ndarray]
 
+# The stages of successor generation, cheapest first.
+EXPAND, SAMPLE, GRADIENT = "expand", "sample", "gradient"
+
 # Reals are rounded to this many decimals in a state's duplicate-detection key.
 KEY_DECIMALS = 6
 
 
 @dataclass
 class Node:
-    """A state reached by the search, how far from the start (steps) and how it got there."""
+    """A state reached by the search, how far from the start (steps), how it got there, and what is left to try from it.
+
+    `pending` holds the requests (a boolean, or None for a move alone) that the cheap
+    stage found no move for; `attempts` counts the fresh samplings spent on them and
+    `refined` whether JaxPlan's gradient has had its turn.
+    """
 
     state: State
     g: int
     h: float
     parent: "Node | None"
     steps: tuple[Step, ...]
-    retries: int = 0
+    pending: list[BooleanAction | None] = field(default_factory=list)
+    attempts: int = 0
+    refined: bool = False
 
 
 @dataclass
@@ -44,11 +54,21 @@ class SearchResult:
     expanded: int
     generated: int
     seconds: float
+    resampled: int = 0
+    refined: int = 0
 
     @property
     def steps(self) -> list[Step]:
         """The plan's primitive steps."""
         return [step for macro in self.macros for step in macro]
+
+
+class SearchFailed(PlanningError):
+    """The search ended without a plan; `info` says what it spent (expansions, seconds, why it stopped)."""
+
+    def __init__(self, message: str, info: dict) -> None:
+        super().__init__(message)
+        self.info = info
 
 
 def state_key(task: Task, state: State) -> bytes:
@@ -64,7 +84,14 @@ def state_key(task: Task, state: State) -> bytes:
 
 
 class Search:
-    """GBFS on (h, g): each expansion asks the exact model which booleans apply and the proposer for moves that make the others apply."""
+    """GBFS on (h, g) whose successors are generated lazily, cheapest first.
+
+    Expanding a state applies every boolean alone and samples moves for the booleans
+    that do nothing (one batch each). What sampling missed is tried again later, as
+    entries of the same frontier ranked behind every fresh state of the same h: fresh
+    samples (`retries` times), then JaxPlan's gradient, once. So the gradient is paid
+    only where sampling failed and only when the search comes back to that state.
+    """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
                  max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
@@ -79,74 +106,106 @@ class Search:
         self.expand_batch = expand_batch
         self.retries = retries
         self.progress = progress
+        self.gradient = proposer.iterations > 0
 
     def run(self, start: State) -> SearchResult:
-        """Searches from `start` until a step earns reward; PlanningError when the budget runs out."""
+        """Searches from `start` until a step earns reward; SearchFailed (a PlanningError) when the budget runs out."""
         started = time.perf_counter()
         task = self.task
         root = Node(start, 0, float(self.heuristic(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
-        frontier = [(root.h, 0, 0, next(counter), root)]
+        frontier = [(root.h, 0, 0, next(counter), EXPAND, root)]
         seen = {state_key(task, start): 0}
-        expanded = generated = 0
+        counts = {EXPAND: 0, SAMPLE: 0, GRADIENT: 0}
+        generated = 0
         last_report = started
+        stopped = "no state left to expand"
         while frontier:
-            if expanded >= self.max_expansions or time.perf_counter() - started > self.time_limit:
+            if counts[EXPAND] >= self.max_expansions:
+                stopped = f"budget spent ({counts[EXPAND]} expansions)"
                 break
-            nodes = [heapq.heappop(frontier)[-1] for _ in range(min(self.expand_batch, len(frontier)))]
-            expanded += len(nodes)
-            children, unlucky = self._expand(nodes)
+            if time.perf_counter() - started > self.time_limit:
+                stopped = f"time limit of {self.time_limit:g} s reached"
+                break
+            stage = frontier[0][4]
+            batch = []
+            while frontier and frontier[0][4] == stage and len(batch) < self.expand_batch:
+                batch.append(heapq.heappop(frontier)[-1])
+            counts[stage] += len(batch)
+            children = self._stage(stage, batch)
             for child, reward in children:
                 generated += 1
                 if reward > 0:
-                    return self._result(child, expanded, generated, started)
+                    return self._result(child, counts, generated, started)
                 key = state_key(task, child.state)
                 if key in seen and seen[key] <= child.g:
                     continue
                 seen[key] = child.g
-                heapq.heappush(frontier, (child.h, 0, child.g, next(counter), child))
-            # Sampling can miss a move that exists: a state whose requests found nothing is
-            # tried again with fresh samples, after every untried state of the same h.
-            for node in unlucky:
-                if node.retries < self.retries:
-                    node.retries += 1
-                    heapq.heappush(frontier, (node.h, node.retries, node.g, next(counter), node))
+                heapq.heappush(frontier, (child.h, 0, child.g, next(counter), EXPAND, child))
+            for node in batch:
+                follow_up = self._follow_up(node)
+                if follow_up is not None:
+                    heapq.heappush(frontier, (node.h, follow_up[0], node.g, next(counter), follow_up[1], node))
             if self.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
                 best = frontier[0][0] if frontier else float("nan")
-                print(f"[jaxplan] search: {expanded} expanded, {generated} generated, best h {best:g}, "
+                print(f"[jaxplan] search: {counts[EXPAND]} expanded, {generated} generated, best h {best:g}, "
                       f"{last_report - started:.1f} s", file=sys.stderr)
-        reason = "no state left to expand" if not frontier else (
-            f"budget spent ({expanded} expansions, {time.perf_counter() - started:.1f} s)")
-        raise PlanningError(f"{task.instance_path}: the search found no plan: {reason}")
+        seconds = time.perf_counter() - started
+        info = {"expanded": counts[EXPAND], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
+                "generated": generated, "seconds": seconds, "stopped": stopped}
+        raise SearchFailed(f"{task.instance_path}: the search found no plan: {stopped} "
+                           f"({counts[EXPAND]} states expanded in {seconds:.1f} s)", info)
 
-    def _result(self, goal: Node, expanded: int, generated: int, started: float) -> SearchResult:
+    def _follow_up(self, node: Node) -> tuple[int, str] | None:
+        """What to try next from a node whose requests are not all met: (tier, stage), or None when all is spent."""
+        booleans = [b for b in node.pending if b is not None]
+        if booleans and node.attempts < self.retries:
+            node.attempts += 1
+            return node.attempts, SAMPLE
+        if node.pending and self.gradient and not node.refined:
+            node.refined = True
+            return self.retries + 1, GRADIENT
+        return None
+
+    def _result(self, goal: Node, counts: dict, generated: int, started: float) -> SearchResult:
         macros, node = [], goal
         while node.parent is not None:
             macros.insert(0, node.steps)
             node = node.parent
-        return SearchResult(macros, expanded, generated, time.perf_counter() - started)
+        return SearchResult(macros, counts[EXPAND], generated, time.perf_counter() - started,
+                            counts[SAMPLE], counts[GRADIENT])
 
-    def _expand(self, nodes: list[Node]) -> tuple[list[tuple[Node, float]], list[Node]]:
-        """The children of `nodes`, each with the reward of the step that reached it, goal-reaching first;
-        and the nodes for which some request to the proposer found no move."""
+    def _stage(self, stage: str, nodes: list[Node]) -> list[tuple[Node, float]]:
+        """The children one stage finds for `nodes` (each with the reward of its step, goal-reaching first);
+        each node's `pending` is left holding the requests still unmet."""
         task = self.task
         found: list[tuple[Node, list[Step], State, float]] = []
-        blocked: list[tuple[Node, BooleanAction]] = []
-        if task.booleans:
-            rows = [(node, b) for node in nodes for b in task.booleans]
-            works, nxt, reward = self._macro_rows([(n.state, None, b) for n, b in rows])
-            for i, (node, b) in enumerate(rows):
-                if works[i]:
-                    found.append((node, [Step(booleans=(b,))], state_row(nxt, i), float(reward[i])))
-                else:
-                    blocked.append((node, b))
-        requests = [(node, b) for node, b in blocked]
-        if self.move_successors:
-            requests += [(node, None) for node in nodes]
-        proposals = self.proposer.propose([(node.state, b) for node, b in requests])
-        # [] : the proposer tried and found nothing; None: screened out, no move can matter.
-        unlucky = list({id(node): node for (node, _), found in zip(requests, proposals) if found == []}.values())
+        if stage == EXPAND:
+            requests: list[tuple[Node, BooleanAction | None]] = []
+            if task.booleans:
+                rows = [(node, b) for node in nodes for b in task.booleans]
+                works, nxt, reward = self._macro_rows([(n.state, None, b) for n, b in rows])
+                for i, (node, b) in enumerate(rows):
+                    if works[i]:
+                        found.append((node, [Step(booleans=(b,))], state_row(nxt, i), float(reward[i])))
+                    else:
+                        requests.append((node, b))
+            if self.move_successors:
+                requests += [(node, None) for node in nodes]
+        else:
+            requests = [(node, b) for node in nodes for b in node.pending if stage == GRADIENT or b is not None]
+        if stage == GRADIENT:
+            proposals = self.proposer.refine([(node.state, b) for node, b in requests])
+        else:
+            proposals = self.proposer.sample([(node.state, b) for node, b in requests])
+        for node in nodes:
+            node.pending = [b for b in node.pending if b is None and stage == SAMPLE]
+        for (node, b), moves in zip(requests, proposals):
+            # [] : tried and found nothing; None: screened out, no move can matter.
+            # A move alone is left for the gradient whatever sampling found.
+            if moves == [] or (b is None and stage == EXPAND):
+                node.pending.append(b)
         macro_rows = [(node, proposal, b) for (node, b), moves in zip(requests, proposals) for proposal in moves or ()]
         if macro_rows:
             works, nxt, reward = self._macro_rows([(n.state, p.move, b) for n, p, b in macro_rows])
@@ -156,12 +215,12 @@ class Search:
                     steps += [Step(booleans=(boolean,))] if boolean is not None else []
                     found.append((node, steps, state_row(nxt, i), float(reward[i])))
         if not found:
-            return [], unlucky
+            return []
         h = self.heuristic(batch_states([f[2] for f in found], task.state_names, len(found)))
         children = [(Node(state, node.g + len(steps), float(h[i]), node, tuple(steps)), reward)
                     for i, (node, steps, state, reward) in enumerate(found)]
         # A goal reached by fewer steps wins over one reached by more.
-        return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g)), unlucky
+        return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g))
 
     def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]]):
         """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards)."""

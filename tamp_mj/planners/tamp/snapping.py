@@ -36,14 +36,15 @@ def sensitivity(dynamics: Dynamics, states: dict) -> tuple[np.ndarray, np.ndarra
     return base, np.stack(rates, axis=1)
 
 def snap(dynamics: Dynamics, states: dict, moves: np.ndarray, landmarks: np.ndarray, radius: float,
-     nearest: int = 2) -> np.ndarray:
+         nearest: int = 2, rates: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Variants of each move whose components land a real fluent they move exactly on a landmark within `radius`.
 
     Per component the `nearest` landmark corrections are tried, and every combination
     of them: (rows, variants, dims), NaN where a variant has no landmark in reach.
+    `rates` is `sensitivity(dynamics, states)` where the caller has it already.
     """
     rows, dims = moves.shape
-    base, rates = sensitivity(dynamics, states)
+    base, rates = sensitivity(dynamics, states) if rates is None else rates
     options = []                                                                # per component: (rows, nearest + 1)
     for d in range(dims):
         rate = rates[:, d]                                                      # (rows, entries)
@@ -62,17 +63,19 @@ def snap(dynamics: Dynamics, states: dict, moves: np.ndarray, landmarks: np.ndar
 
 
 def _distinct_columns(sorted_values: np.ndarray, count: int) -> np.ndarray:
-    """Per row, the first `count` distinct non-NaN values of an already sorted row, NaN-padded."""
+    """Per row, the first `count` distinct non-NaN values of an already sorted row (NaNs last), NaN-padded."""
     rows = sorted_values.shape[0]
     out = np.full((rows, count), np.nan)
-    for r in range(rows):
-        seen = []
-        for value in sorted_values[r]:
-            if np.isnan(value):
-                break
-            if all(abs(value - v) > 1e-12 for v in seen):
-                seen.append(value)
-                if len(seen) == count:
-                    break
-        out[r, :len(seen)] = seen
+    if sorted_values.shape[1] == 0:
+        return out
+    # A value is new when it differs from every value kept before it; in a row sorted by
+    # distance from one point, equal values are not always adjacent, so compare with all earlier ones.
+    values = sorted_values[:, : max(count * 8, count)]
+    same = np.abs(values[:, :, None] - values[:, None, :]) <= 1e-12
+    earlier = np.tril(np.ones((values.shape[1], values.shape[1]), bool), -1)
+    new = ~np.isnan(values) & ~(same & earlier[None]).any(axis=2)
+    rank = np.cumsum(new, axis=1) - 1
+    keep = new & (rank < count)
+    r, c = np.nonzero(keep)
+    out[r, rank[r, c]] = values[r, c]
     return out
