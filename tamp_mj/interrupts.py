@@ -61,6 +61,7 @@ def catch_interrupts() -> Iterator[None]:
     finally:
         signal.signal(signal.SIGINT, previous_handler)
         sys.unraisablehook = previous_hook
+        _pending.clear()
 
 
 def check() -> None:

@@ -120,7 +120,11 @@ def _key_values(argv: Sequence[str]) -> dict[str, str]:
 
 def _planner_options(plan: str, given: dict[str, str]) -> dict[str, Any]:
     """The planner's options, checked and typed by its schema; a planner without one gets them typed loosely."""
-    schema = schema_of(get_planner(plan))
+    # A KeyboardInterrupt inside jaxlib's module initialisation crashes the interpreter; it waits until the import is done.
+    with interrupts.deferred():
+        planner = get_planner(plan)
+    interrupts.check()
+    schema = schema_of(planner)
     if schema is None:
         return {key: _typed(value) for key, value in given.items()}
     return schema.parse(given, elsewhere=RUN_OPTIONS)
