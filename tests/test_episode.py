@@ -155,3 +155,36 @@ def test_the_reference_plan_in_the_exact_world_is_the_one_the_planner_checked(in
     plan = reference_plan(instance0)
     episode = run_episode(SimulatorWorld(instance0, strict=True), fixed(plan), horizon=200)
     assert episode.stop is Stop.GOAL and len(episode.steps) == len(plan)
+
+
+def test_an_open_loop_plan_cut_short_by_the_horizon_stops_because_of_the_horizon_as_closed_loop_does(instance0):
+    for replan in (None, 2):
+        episode = run_episode(SimulatorWorld(instance0), fixed([A.move(0.5, 0)] * 18), horizon=3, replan=replan)
+        assert episode.stop is Stop.HORIZON and len(episode.steps) == 3 and "horizon (3 steps)" in episode.reason
+
+
+def test_a_failed_planner_call_is_recorded_with_its_seconds_statistics_and_error(instance0):
+    def plan(state, plans):
+        if plans == 1:
+            raise PlanningError("out of time", info={"planner": "slow", "expanded": 7})
+        return PlanResult("slow", [A.extend()], 0.01, {"expanded": 3})
+
+    episode = run_episode(SimulatorWorld(instance0), plan, horizon=200, replan=1)
+    assert episode.stop is Stop.PLANNER_FAILED and len(episode.plans) == 2
+    failed = episode.plans[1]
+    assert failed.planner == "slow" and failed.from_step == 1 and failed.steps == 0 and failed.error == "out of time"
+    assert failed.info == {"planner": "slow", "expanded": 7} and failed.seconds >= 0 and episode.plans[0].error is None
+
+
+def test_a_run_whose_first_planner_call_fails_reports_that_call_and_no_consistency_rate(monkeypatch, tmp_path, capsys):
+    def planner(problem, state, seed, options):
+        raise PlanningError("the time limit (0.1 s) ran out", info={"seconds": 0.1, "expanded": 12})
+
+    monkeypatch.setattr(run, "get_planner", lambda name: planner)
+    assert run.main(["instance=0", "render=false", f"out={tmp_path}"]) == 1
+    assert "mirror agreed at 0/0\n" in capsys.readouterr().out
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["steps"] == 0 and report["consistency_rate"] is None
+    [call] = report["plans"]
+    assert call["planner"] == "reference" and call["steps"] == 0 and call["info"] == {"seconds": 0.1, "expanded": 12}
+    assert call["error"] == "the time limit (0.1 s) ran out"
