@@ -20,7 +20,7 @@ from tamp_mj.errors import InstanceError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.rddl_files import domain_path, instance_path
 from tamp_mj.symbolic_state import SymbolicState
-from tamp_mj.validation import state_violations, validate_fluents
+from tamp_mj.validation import MAX_HORIZON, state_violations, validate_fluents
 
 
 @dataclass(frozen=True)
@@ -147,6 +147,12 @@ def _check_instance_file(instance: Path, text: str, domain_name: str) -> None:
     for named in re.findall(rf"(?<![\w-])domain\s*=\s*{_NAME}\s*;", text):
         if named != domain_name:
             raise InstanceError(instance, "domain", f"not a {domain_name} instance (its domain is {named})")
+    # pyRDDLGym reads the file's non-fluents block whatever name the instance gives it.
+    blocks = _blocks("non-fluents", text)
+    for named in re.findall(rf"(?<![\w-])non-fluents\s*=\s*{_NAME}\s*;", text):
+        if named not in blocks:
+            found = f"the file's non-fluents block is {blocks[0]}" if blocks else "the file has no non-fluents block"
+            raise InstanceError(instance, "non-fluents", f"names {named}, which is not defined ({found})")
 
 
 def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
@@ -170,8 +176,8 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
     model = _read_model(dom, inst)
     if model.domain_name != "can_storage":
         raise InstanceError(dom, "domain", f"not a can_storage domain (it defines {model.domain_name})")
-    if not model.horizon >= 1:
-        raise InstanceError(inst, "horizon", f"must be at least 1 step, got {model.horizon}")
+    if not 1 <= model.horizon <= MAX_HORIZON:
+        raise InstanceError(inst, "horizon", f"must be from 1 to {MAX_HORIZON} steps, got {model.horizon}")
     if not 0.0 <= model.discount <= 1.0:
         raise InstanceError(inst, "discount", f"must be within [0, 1], got {model.discount}")
     try:

@@ -19,6 +19,12 @@ if TYPE_CHECKING:
 # touching coordinates (x = 1 and x = 2 for 1-wide cans) are not flagged.
 OVERLAP_SLACK = 1e-9
 
+MAX_HORIZON = 100_000
+"""The longest horizon an instance may have. pyRDDLGym's environment allocates a history of every
+grounded state fluent for each step of the horizon up front (8 bytes each), so a horizon of 10^9 asks
+for tens of GiB before the first step; 100,000 steps is 500 times the paper's 200, costs about 80 MB
+for 100 grounded fluents, and is the longest plan JaxPlan's `horizon` option accepts."""
+
 Violation = tuple[str, str]
 """A broken rule: the fluent that breaks it and the reason."""
 

@@ -8,9 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tamp_mj import InstanceError, PreconditionError, Simulator, StateError, load_problem
+from tamp_mj import InstanceError, PreconditionError, Simulator, StateError, load_problem, run
 from tamp_mj import actions as A
 from tamp_mj.rddl_files import DOMAINS, instance_path
+from tamp_mj.validation import MAX_HORIZON
 
 INSTANCE0 = instance_path(0).read_text()
 
@@ -158,7 +159,7 @@ def test_an_instance_whose_domain_line_names_another_domain_is_rejected(tmp_path
 
 def test_a_horizon_of_zero_is_rejected(tmp_path):
     error = rejected(write(tmp_path, edited("horizon = 200;", "horizon = 0;")))
-    assert error.field == "horizon" and "at least 1" in error.reason
+    assert error.field == "horizon" and "from 1 to" in error.reason
 
 
 def test_a_discount_above_one_is_rejected(tmp_path):
@@ -260,3 +261,39 @@ def test_set_state_accepts_a_held_can_and_cans_touching_edge_to_edge(instance0):
     held = replace(_with_can(state, "c0", shelf=None, x=2.0, y=1.0), held_can="c0", arm_x=2.0, arm_y=1.0)
     sim.set_state(held)
     assert sim.state == held
+
+
+@pytest.mark.parametrize("horizon", [MAX_HORIZON + 1, 1_000_000_000])
+def test_a_horizon_beyond_the_limit_is_refused_before_any_memory_is_allocated_for_it(tmp_path, capsys, horizon):
+    path = write(tmp_path, edited("horizon = 200;", f"horizon = {horizon};"))
+    assert run.main([f"instance={path}", "render=false", f"out={tmp_path / 'out'}"]) == 2
+    assert capsys.readouterr().err.strip() == f"error: {path}: horizon: must be from 1 to {MAX_HORIZON} steps, got {horizon}"
+    assert load_problem(write(tmp_path, edited("horizon = 200;", f"horizon = {MAX_HORIZON};"), "longest.rddl")).horizon == MAX_HORIZON
+
+
+def test_an_instance_naming_a_non_fluents_block_it_does_not_define_is_rejected(tmp_path):
+    error = rejected(write(tmp_path, edited("non-fluents = can_storage_nf0;", "non-fluents = missing_nf;")))
+    assert error.field == "non-fluents" and "missing_nf" in error.reason and "can_storage_nf0" in error.reason
+
+
+@pytest.mark.parametrize("option, given, message", [
+    ("instance", "", "error: instance: is empty; give 0..3 or the path of an instance file"),
+    ("domain", "", "error: domain: is empty; give deterministic, stochastic, concurrent, concurrent-stochastic or the path of a domain file"),
+    ("instance", "{tmp}", "error: {tmp}: instance: is a directory; give 0..3 or the path of an instance file"),
+    ("domain", "{tmp}", "error: {tmp}: domain: is a directory; give deterministic, stochastic, concurrent, concurrent-stochastic or the path of a domain file"),
+    ("instance", "{tmp}/missing.rddl", "error: {tmp}/missing.rddl: instance: no such file"),
+    ("domain", "{tmp}/missing.rddl", "error: {tmp}/missing.rddl: domain: no such file"),
+    ("domain", "x.rddl", "error: x.rddl: domain: no such file"),
+    ("domain", "stochastc", "error: stochastc: domain: unknown domain; use one of deterministic, stochastic, concurrent, concurrent-stochastic or the path of a domain file"),
+    ("instance", "7", "error: 7: instance: unknown instance number; the paper's instances are 0, 1, 2, 3"),
+])
+def test_a_missing_empty_or_unknown_file_option_says_which_it_is(tmp_path, capsys, option, given, message):
+    given, message = given.format(tmp=tmp_path), message.format(tmp=tmp_path)
+    assert run.main([f"{option}={given}", "render=false", f"out={tmp_path / 'out'}"]) == 2
+    assert capsys.readouterr().err.strip() == message
+
+
+def test_domain_and_instance_files_of_any_name_are_read_alike(tmp_path):
+    domain = write(tmp_path, DOMAINS["deterministic"].read_text(), "mydomain.txt")
+    instance = write(tmp_path, INSTANCE0, "myinst.txt")
+    assert load_problem(instance, domain).domain_path == domain
