@@ -89,3 +89,34 @@ def test_a_limited_instance_is_a_copy_with_max_nondef_actions_k_and_the_original
     assert limited_instance(original, 1) == copy
     with pytest.raises(PlanningError, match="at least 1"):
         limited_instance(original, 0)
+
+
+PAPER_CONFIG = (RDDL_DIR.parent / "configs" / "jaxplan_paper.cfg").read_text()
+
+
+@pytest.mark.parametrize("content, reason", [
+    (b"just some text\n", "not a JaxPlan .cfg file: line 1 comes before any [section] header"),
+    (bytes(range(256)), "is not a text file (not UTF-8)"),
+    (PAPER_CONFIG.replace("[Optimize]", "[Optimise]").encode(), "missing section [Optimize]"),
+    (PAPER_CONFIG.replace("epochs=10000", "").encode(), "[Optimize] epochs: missing setting"),
+    (PAPER_CONFIG.replace("epochs=10000", "epochs=many").encode(), "[Optimize] epochs: not a Python literal: 'many'"),
+    (PAPER_CONFIG.replace("epochs=10000", "epochs=1.5").encode(), "[Optimize] epochs: must be an int, got 1.5"),
+    (PAPER_CONFIG.replace("sigmoid_weight=1.0", "sigmoid_weight=-1").encode(), "[Compiler] sigmoid_weight: must be greater than 0"),
+    (PAPER_CONFIG.replace("[Planner]", "[Planner]\n[Planner]").encode(), "section 'Planner' already exists"),
+])
+def test_a_bad_config_file_is_refused_before_the_run_in_one_line_naming_the_file_and_setting(tmp_path, capsys, content, reason):
+    from tamp_mj import run
+
+    config = tmp_path / "bad.cfg"
+    config.write_bytes(content)
+    with pytest.raises(PlanningError, match=re.escape(reason)):
+        load_settings(config)
+    assert run.main(["--plan", "jaxplan-paper", f"config={config}", "render=false", f"out={tmp_path / 'out'}"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: config: {config}: ") and reason in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_every_checked_in_config_passes_the_checks():
+    for config in (RDDL_DIR.parent / "configs").glob("*.cfg"):
+        assert load_settings(config).epochs >= 1

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from tamp_mj.errors import PlanningError
+from tamp_mj.errors import PlanningError, TampError
 from tamp_mj.planners.options import Option, boolean, integer, real, text
 
 CONFIG_DIR = Path(__file__).resolve().parents[3] / "configs"
@@ -42,7 +42,7 @@ _SETTINGS: dict[str, tuple[str, Option]] = {
 }
 
 SETTING_OPTIONS: dict[str, Option] = {
-    "config": text("a .cfg in configs/ (by name) or a path", check=lambda name: config_path(name)),
+    "config": text("a .cfg in configs/ (by name) or a path", check=lambda name: load_settings(name)),
     **{name: option for name, (_, option) in _SETTINGS.items()},
 }
 """The settings as planner options, checked before a planner runs."""
@@ -108,37 +108,100 @@ def config_path(name: str | Path) -> Path:
     raise PlanningError(f"no JaxPlan config {name!r}; configs/ has {sorted(p.stem for p in CONFIG_DIR.glob('*.cfg'))}")
 
 
+SECTIONS = ("Compiler", "Planner", "Optimize")
+"""The sections of pyRDDLGym-jax's .cfg format that every config must have."""
+
+_REQUIRED = object()
+
+
+class _Config:
+    """A parsed .cfg file whose settings are read one at a time, each error naming the file, section and key."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise self.error("is not a text file (not UTF-8); a JaxPlan config is a .cfg file") from None
+        except OSError as error:
+            raise self.error(f"cannot be read: {error.strerror or error}") from None
+        self.parser = configparser.RawConfigParser()
+        self.parser.optionxform = str
+        try:
+            self.parser.read_string(text, source=str(path))
+        except configparser.MissingSectionHeaderError as error:
+            raise self.error(f"not a JaxPlan .cfg file: line {error.lineno} comes before any [section] header") from None
+        except configparser.Error as error:
+            raise self.error(" ".join(str(error).split())) from None
+        missing = [name for name in SECTIONS if not self.parser.has_section(name)]
+        if missing:
+            raise self.error(f"missing section {', '.join(f'[{name}]' for name in missing)}; a JaxPlan config has {', '.join(f'[{name}]' for name in SECTIONS)}")
+
+    def error(self, reason: str) -> PlanningError:
+        return PlanningError(f"{self.path}: {reason}")
+
+    def get(self, section: str, key: str, default: Any = _REQUIRED) -> Any:
+        """The setting as a Python literal; PlanningError if it is missing (with no default) or not a literal."""
+        if not self.parser.has_option(section, key):
+            if default is _REQUIRED:
+                raise self.error(f"[{section}] {key}: missing setting")
+            return default
+        raw = self.parser.get(section, key)
+        try:
+            return ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            raise self.error(f"[{section}] {key}: not a Python literal: {raw!r}") from None
+
+    def typed(self, section: str, key: str, kind: type, default: Any = _REQUIRED) -> Any:
+        """The setting as `kind` (bool only from True or False); PlanningError naming it otherwise."""
+        value = self.get(section, key, default)
+        if kind in (bool, str, dict) and isinstance(value, kind):
+            return value
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if kind is float and number or kind is int and isinstance(value, int) and not isinstance(value, bool):
+            return kind(value)
+        raise self.error(f"[{section}] {key}: must be {'a ' + kind.__name__ if kind is not int else 'an int'}, got {value!r}")
+
+
 def load_settings(name: str | Path) -> JaxPlanSettings:
-    """Reads a .cfg file in pyRDDLGym-jax's format ([Compiler], [Planner], [Optimize])."""
-    path = config_path(name)
-    parser = configparser.RawConfigParser()
-    parser.optionxform = str
-    parser.read(path)
-    try:
-        sections = {s: {k: ast.literal_eval(v) for k, v in parser.items(s)} for s in ("Compiler", "Planner", "Optimize")}
-    except (configparser.Error, ValueError, SyntaxError) as error:
-        raise PlanningError(f"{path}: {error}") from error
-    compiler, planner, optimize = sections["Compiler"], sections["Planner"], sections["Optimize"]
-    # tamp_mj's own settings live in a section pyRDDLGym-jax's loader ignores.
-    ours = {k: ast.literal_eval(v) for k, v in parser.items("tamp_mj")} if parser.has_section("tamp_mj") else {}
-    ste = {compiler.get(k, True) for k in ("use_sigmoid_ste", "use_tanh_ste", "use_if_else_ste")}
+    """Reads and checks a .cfg file in pyRDDLGym-jax's format ([Compiler], [Planner], [Optimize]);
+    PlanningError naming the file, and the section and setting where one is at fault."""
+    config = _Config(config_path(name))
+    ste = {config.typed("Compiler", k, bool, True) for k in ("use_sigmoid_ste", "use_tanh_ste", "use_if_else_ste")}
     if len(ste) != 1:
-        raise PlanningError(f"{path}: the straight-through switches must all agree, got {sorted(ste)}")
-    try:
-        return JaxPlanSettings(
-            weight=float(compiler["sigmoid_weight"]),
-            learning_rate=float(planner["optimizer_kwargs"]["learning_rate"]),
-            optimizer=str(planner["optimizer"]),
-            epochs=int(optimize["epochs"]),
-            batch_size=int(planner["batch_size_train"]),
-            horizon=int(planner["rollout_horizon"]),
-            pgpe=planner.get("pgpe", "GaussianPGPE") is not None,
-            straight_through=ste.pop(),
-            train_seconds=float(optimize.get("train_seconds", 120.0)),
-            policy=str(planner.get("method", "JaxStraightLinePlan")),
-            policy_kwargs=dict(planner.get("method_kwargs", {})),
-            surrogate=bool(ours.get("surrogate", False)),
-            max_nondef_actions=int(ours.get("max_nondef_actions", 0)),
-        )
-    except KeyError as error:
-        raise PlanningError(f"{path}: missing setting {error}") from error
+        raise config.error(f"[Compiler] the straight-through switches must all agree, got {sorted(ste)}")
+    optimizer_kwargs = config.typed("Planner", "optimizer_kwargs", dict)
+    if "learning_rate" not in optimizer_kwargs:
+        raise config.error("[Planner] optimizer_kwargs: missing learning_rate")
+    settings = JaxPlanSettings(
+        weight=config.typed("Compiler", "sigmoid_weight", float),
+        learning_rate=optimizer_kwargs["learning_rate"],
+        optimizer=config.typed("Planner", "optimizer", str),
+        epochs=config.typed("Optimize", "epochs", int),
+        batch_size=config.typed("Planner", "batch_size_train", int),
+        horizon=config.typed("Planner", "rollout_horizon", int),
+        pgpe=config.get("Planner", "pgpe", "GaussianPGPE") is not None,
+        straight_through=ste.pop(),
+        train_seconds=config.typed("Optimize", "train_seconds", float, 120.0),
+        policy=config.typed("Planner", "method", str, "JaxStraightLinePlan"),
+        policy_kwargs=config.typed("Planner", "method_kwargs", dict, {}),
+        surrogate=config.typed("tamp_mj", "surrogate", bool, False),
+        max_nondef_actions=config.typed("tamp_mj", "max_nondef_actions", int, 0),
+    )
+    # Each value is held to the range of the option that overrides it.
+    where = {
+        "weight": "[Compiler] sigmoid_weight", "learning_rate": "[Planner] optimizer_kwargs learning_rate",
+        "optimizer": "[Planner] optimizer", "epochs": "[Optimize] epochs", "batch_size": "[Planner] batch_size_train",
+        "horizon": "[Planner] rollout_horizon", "train_seconds": "[Optimize] train_seconds",
+        "max_nondef_actions": "[tamp_mj] max_nondef_actions",
+    }
+    option_of = {}
+    for option, (field, check) in _SETTINGS.items():
+        option_of.setdefault(field, (option, check))
+    for field, setting in where.items():
+        option, check = option_of[field]
+        try:
+            check.parse(option, getattr(settings, field))
+        except TampError as error:
+            raise config.error(f"{setting}: {getattr(error, 'reason', error)}") from None
+    return settings
