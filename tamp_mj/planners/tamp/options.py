@@ -33,6 +33,8 @@ class TampOptions:
     time_limit: float = _option(300.0, real("search budget in seconds", 0.1, 1e6))
     expand_batch: int = _option(1, integer("states expanded together (their proposals share one batch)", 1, 64))
     retries: int = _option(3, integer("times a state whose move requests found nothing is tried again, with fresh samples", 0, 100))
+    variants: bool = _option(True, boolean(
+        "once the search comes back to a state, also try moves before the booleans that work without one"))
     move_successors: bool = _option(False, boolean("also try moves alone as successors (always on without booleans)"))
     move_candidates: int = _option(3, integer("successors kept from one move-alone request", 1, 64))
     shorten: bool = _option(True, boolean("cut detours from the found plan, checked in the exact model"))

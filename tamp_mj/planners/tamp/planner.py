@@ -70,7 +70,8 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
     log(f"searching with the {heuristic.name} heuristic ...")
     try:
         search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
-                        opts.move_successors, opts.expand_batch, opts.progress, opts.retries).run(start)
+                        opts.move_successors, opts.expand_batch, opts.progress, opts.retries,
+                        opts.variants).run(start)
     except SearchFailed as failure:
         failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}
@@ -84,7 +85,7 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         "reused": False,
         "time_to_first_plan": first_plan,
         "compile_seconds": compile_seconds,
-        "search": {"heuristic": heuristic.name, "expanded": search.expanded, "resampled": search.resampled,
+        "search": {"heuristic": heuristic.name, "expanded": search.expanded, "varied": search.varied, "resampled": search.resampled,
                    "refined": search.refined, "generated": search.generated, "seconds": search.seconds, "steps": len(search.steps), "after_shortening": len(steps)},
         "proposer": proposer.stats.as_dict(),
     }

@@ -87,12 +87,13 @@ class MoveProposer:
             results[i] = found
         return results
 
-    def sample(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal]]:
+    def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False) -> list[list[Proposal]]:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
         most one move (the shortest working sample), for a move alone up to
-        `move_successors` of each kind.
+        `move_successors` of each kind. With `variants` (booleans that work without a
+        move: other places to do them), up to `move_successors` of each kind for a boolean too.
         """
         if not requests:
             return []
@@ -102,10 +103,11 @@ class MoveProposer:
         states, booleans, has_boolean = self._rows(requests, rows)
         moves = np.concatenate(starts)
         works = dyn.macro(states, moves, booleans, has_boolean)[0].reshape(len(requests), k)
-        self.stats.requests += len(requests)
-        self.stats.sampled += len(requests)
+        if not variants:
+            self.stats.requests += len(requests)
+            self.stats.sampled += len(requests)
         results: list[list[Proposal]] = []
-        need_snap = [i for i, (_, b) in enumerate(requests) if b is None or not works[i].any()]
+        need_snap = [i for i, (_, b) in enumerate(requests) if variants or b is None or not works[i].any()]
         snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
             ok = starts[i][works[i]]
@@ -113,7 +115,7 @@ class MoveProposer:
             ok = ok[np.argsort(np.abs(ok).sum(axis=1), kind="stable")]
             found = [Proposal(m, 0, "sampling") for m in ok]
             snapped = [Proposal(m, None, "snapping") for m in snaps.get(i, ())]
-            if boolean is None:
+            if boolean is None or variants:
                 results.append(_distinct(found[:self.move_successors] + snapped[:self.move_successors]))
                 continue
             chosen = (found or snapped)[:1]
@@ -136,14 +138,16 @@ class MoveProposer:
             out.append(found[np.argsort(np.abs(found).sum(axis=1), kind="stable")])
         return out
 
-    def refine(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal] | None]:
+    def refine(self, requests: list[tuple[State, BooleanAction | None]],
+               deadline: float | None = None) -> list[list[Proposal] | None]:
         """The gradient stage, per request: the moves found, at most one for a boolean, up to
         `move_successors` for a move alone; None for a request screened out.
 
         A request whose relaxed objective is exactly 0 at every sample is dropped unrefined:
         a condition of its boolean that no move changes is false (a can on another shelf,
         no can held), and the relaxed model, whose boolean fluents are exactly 0 or 1
-        here, knows it exactly.
+        here, knows it exactly. Past `deadline` (a perf_counter time) the batches left are
+        not run and their requests get [].
         """
         if not requests:
             return []
@@ -157,6 +161,10 @@ class MoveProposer:
         per_call = max(1, BATCH // self.samples)
         for begin in range(0, len(live), per_call):
             chosen = live[begin:begin + per_call]
+            if deadline is not None and time.perf_counter() > deadline:
+                for index in chosen:
+                    results[index] = []
+                continue
             for index, found in zip(chosen, self._propose([requests[i] for i in chosen], [starts[i] for i in chosen])):
                 results[index] = found
         return results

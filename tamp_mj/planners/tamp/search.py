@@ -21,7 +21,10 @@ from tamp_mj.planners.tamp.task import BooleanAction, State, Task
 Heuristic = Callable[[dict], np.ndarray]
 
 # The stages of successor generation, cheapest first.
-EXPAND, SAMPLE, GRADIENT = "expand", "sample", "gradient"
+EXPAND, VARY, SAMPLE, GRADIENT = "expand", "vary", "sample", "gradient"
+
+# Pops of the cheap frontier without a better h after which the gradient's queue is served.
+STALL = 100
 
 # Reals are rounded to this many decimals in a state's duplicate-detection key.
 KEY_DECIMALS = 6
@@ -33,7 +36,8 @@ class Node:
 
     `pending` holds the requests (a boolean, or None for a move alone) that the cheap
     stage found no move for; `attempts` counts the fresh samplings spent on them and
-    `refined` whether JaxPlan's gradient has had its turn.
+    `refined` whether JaxPlan's gradient has had its turn. `working` holds the booleans
+    that work without a move, and `varied` whether moves before them have been tried.
     """
 
     state: State
@@ -42,6 +46,8 @@ class Node:
     parent: "Node | None"
     steps: tuple[Step, ...]
     pending: list[BooleanAction | None] = field(default_factory=list)
+    working: list[BooleanAction] = field(default_factory=list)
+    varied: bool = False
     attempts: int = 0
     refined: bool = False
 
@@ -56,6 +62,7 @@ class SearchResult:
     seconds: float
     resampled: int = 0
     refined: int = 0
+    varied: int = 0
 
     @property
     def steps(self) -> list[Step]:
@@ -87,15 +94,18 @@ class Search:
     """GBFS on (h, g) whose successors are generated lazily, cheapest first.
 
     Expanding a state applies every boolean alone and samples moves for the booleans
-    that do nothing (one batch each). What sampling missed is tried again later, as
-    entries of the same frontier ranked behind every fresh state of the same h: fresh
-    samples (`retries` times), then JaxPlan's gradient, once. So the gradient is paid
-    only where sampling failed and only when the search comes back to that state.
+    that do nothing (one batch each). The rest comes later, as entries of the same
+    frontier ranked behind every fresh state of the same h: moves before the booleans
+    that worked alone (another place to put a can down), then fresh samples for what
+    sampling missed (`retries` times). JaxPlan's gradient gets a state's requests last,
+    from a queue of its own that is served only when the cheap frontier is empty or has
+    gone STALL pops without a better h: it is paid only where sampling failed, and only
+    when the search has nothing cheaper to do.
     """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
                  max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
-                 progress: bool, retries: int = 3) -> None:
+                 progress: bool, retries: int = 3, variants: bool = True) -> None:
         self.task = task
         self.dynamics = dynamics
         self.heuristic = heuristic
@@ -107,6 +117,7 @@ class Search:
         self.retries = retries
         self.progress = progress
         self.gradient = proposer.iterations > 0
+        self.variants = variants
 
     def run(self, start: State) -> SearchResult:
         """Searches from `start` until a step earns reward; SearchFailed (a PlanningError) when the budget runs out."""
@@ -115,24 +126,31 @@ class Search:
         root = Node(start, 0, float(self.heuristic(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
         frontier = [(root.h, 0, 0, next(counter), EXPAND, root)]
+        # JaxPlan's gradient costs a second where a sampling costs milliseconds: its requests
+        # wait in a queue of their own, served when the cheap frontier runs dry or stalls.
+        gradient_queue: list = []
         seen = {state_key(task, start): 0}
-        counts = {EXPAND: 0, SAMPLE: 0, GRADIENT: 0}
+        counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
         generated = 0
+        best_h, stalled = root.h, 0
         last_report = started
         stopped = "no state left to expand"
-        while frontier:
+        while frontier or gradient_queue:
             if counts[EXPAND] >= self.max_expansions:
                 stopped = f"budget spent ({counts[EXPAND]} expansions)"
                 break
             if time.perf_counter() - started > self.time_limit:
                 stopped = f"time limit of {self.time_limit:g} s reached"
                 break
-            stage = frontier[0][4]
+            use_gradient = gradient_queue and (not frontier or stalled >= STALL)
+            queue = gradient_queue if use_gradient else frontier
+            stage = queue[0][4]
             batch = []
-            while frontier and frontier[0][4] == stage and len(batch) < self.expand_batch:
-                batch.append(heapq.heappop(frontier)[-1])
+            while queue and queue[0][4] == stage and len(batch) < self.expand_batch:
+                batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
-            children = self._stage(stage, batch)
+            stalled = 0 if use_gradient else stalled + 1
+            children = self._stage(stage, batch, started + self.time_limit)
             for child, reward in children:
                 generated += 1
                 if reward > 0:
@@ -141,31 +159,36 @@ class Search:
                 if key in seen and seen[key] <= child.g:
                     continue
                 seen[key] = child.g
+                if child.h < best_h:
+                    best_h, stalled = child.h, 0
                 heapq.heappush(frontier, (child.h, 0, child.g, next(counter), EXPAND, child))
             for node in batch:
                 follow_up = self._follow_up(node)
                 if follow_up is not None:
-                    heapq.heappush(frontier, (node.h, follow_up[0], node.g, next(counter), follow_up[1], node))
+                    entry = (node.h, follow_up[0], node.g, next(counter), follow_up[1], node)
+                    heapq.heappush(gradient_queue if follow_up[1] == GRADIENT else frontier, entry)
             if self.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
-                best = frontier[0][0] if frontier else float("nan")
-                print(f"[jaxplan] search: {counts[EXPAND]} expanded, {generated} generated, best h {best:g}, "
+                print(f"[jaxplan] search: {counts[EXPAND]} expanded, {generated} generated, best h {best_h:g}, "
                       f"{last_report - started:.1f} s", file=sys.stderr)
         seconds = time.perf_counter() - started
-        info = {"expanded": counts[EXPAND], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
+        info = {"expanded": counts[EXPAND], "varied": counts[VARY], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
                 "generated": generated, "seconds": seconds, "stopped": stopped}
         raise SearchFailed(f"{task.instance_path}: the search found no plan: {stopped} "
                            f"({counts[EXPAND]} states expanded in {seconds:.1f} s)", info)
 
     def _follow_up(self, node: Node) -> tuple[int, str] | None:
-        """What to try next from a node whose requests are not all met: (tier, stage), or None when all is spent."""
+        """What to try next from a node: (tier, stage), or None when all is spent."""
+        if node.working and not node.varied and self.variants:
+            node.varied = True
+            return 1, VARY
         booleans = [b for b in node.pending if b is not None]
         if booleans and node.attempts < self.retries:
             node.attempts += 1
-            return node.attempts, SAMPLE
+            return 1 + node.attempts, SAMPLE
         if node.pending and self.gradient and not node.refined:
             node.refined = True
-            return self.retries + 1, GRADIENT
+            return self.retries + 2, GRADIENT
         return None
 
     def _result(self, goal: Node, counts: dict, generated: int, started: float) -> SearchResult:
@@ -174,11 +197,11 @@ class Search:
             macros.insert(0, node.steps)
             node = node.parent
         return SearchResult(macros, counts[EXPAND], generated, time.perf_counter() - started,
-                            counts[SAMPLE], counts[GRADIENT])
+                            counts[SAMPLE], counts[GRADIENT], counts[VARY])
 
-    def _stage(self, stage: str, nodes: list[Node]) -> list[tuple[Node, float]]:
+    def _stage(self, stage: str, nodes: list[Node], deadline: float) -> list[tuple[Node, float]]:
         """The children one stage finds for `nodes` (each with the reward of its step, goal-reaching first);
-        each node's `pending` is left holding the requests still unmet."""
+        each node's `pending` is left with the requests still unmet."""
         task = self.task
         found: list[tuple[Node, list[Step], State, float]] = []
         if stage == EXPAND:
@@ -189,19 +212,24 @@ class Search:
                 for i, (node, b) in enumerate(rows):
                     if works[i]:
                         found.append((node, [Step(booleans=(b,))], state_row(nxt, i), float(reward[i])))
+                        node.working.append(b)
                     else:
                         requests.append((node, b))
             if self.move_successors:
                 requests += [(node, None) for node in nodes]
+        elif stage == VARY:
+            requests = [(node, b) for node in nodes for b in node.working]
         else:
             requests = [(node, b) for node in nodes for b in node.pending if stage == GRADIENT or b is not None]
-        if stage == GRADIENT:
-            proposals = self.proposer.refine([(node.state, b) for node, b in requests])
+        if stage == VARY:
+            proposals = self.proposer.sample([(node.state, b) for node, b in requests], variants=True)
+        elif stage == GRADIENT:
+            proposals = self.proposer.refine([(node.state, b) for node, b in requests], deadline)
         else:
             proposals = self.proposer.sample([(node.state, b) for node, b in requests])
-        for node in nodes:
+        for node in nodes if stage != VARY else ():
             node.pending = [b for b in node.pending if b is None and stage == SAMPLE]
-        for (node, b), moves in zip(requests, proposals):
+        for (node, b), moves in zip(requests, proposals) if stage != VARY else ():
             # [] : tried and found nothing; None: screened out, no move can matter.
             # A move alone is left for the gradient whatever sampling found.
             if moves == [] or (b is None and stage == EXPAND):
