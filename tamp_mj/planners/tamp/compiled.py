@@ -56,8 +56,36 @@ class CompiledModel:
     seconds: float
 
 
+def shape_signature(task: Task) -> tuple:
+    """What a compiled step depends on beyond its arguments: the domain file and the number of objects of each type.
+
+    The instance's values (non-fluents, start state) are arguments, so tasks with one
+    signature share one traced step and the programs built on it.
+    """
+    counts = tuple(sorted((kind, len(objects)) for kind, objects in task.model.type_to_objects.items()))
+    return (str(task.domain_path), counts)
+
+
+_STEPS_KEPT = 8
+_steps: OrderedDict[tuple, CompiledModel] = OrderedDict()
+
+
 def _compile(task: Task, compiler_type: type, **kwargs: Any) -> CompiledModel:
     started = time.perf_counter()
+    key = (compiler_type.__name__, shape_signature(task), tuple(sorted(kwargs.items())))
+    if key in _steps:
+        _steps.move_to_end(key)
+        donor = _steps[key]
+        non_fluents = {name: jnp.asarray(task.non_fluents[name]) for name in donor.non_fluents}
+        return CompiledModel(task, donor.step, non_fluents, donor.params, donor.overrides, time.perf_counter() - started)
+    model = _compile_new(task, compiler_type, started, **kwargs)
+    _steps[key] = model
+    while len(_steps) > _STEPS_KEPT:
+        _steps.popitem(last=False)
+    return model
+
+
+def _compile_new(task: Task, compiler_type: type, started: float, **kwargs: Any) -> CompiledModel:
     compiler = compiler_type(task.model, use64bit=True, **kwargs)
     compiler.compile()
     transition = compiler.compile_transition()

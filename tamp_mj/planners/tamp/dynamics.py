@@ -9,7 +9,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from tamp_mj.planners.jaxplan.cache import enable_compilation_cache
-from tamp_mj.planners.tamp.compiled import CompiledModel, exact_model, float64, relaxed_model
+from tamp_mj.planners.tamp.compiled import CompiledModel, exact_model, float64, relaxed_model, shape_signature
 from tamp_mj.planners.tamp.task import Task
 
 # Reals closer than this are the same value: the determinized dynamics are exact, so a
@@ -19,6 +19,10 @@ SAME = 1e-12
 # Every program runs on batches of exactly this many rows (padded, or split into chunks):
 # each distinct shape costs an XLA compile, seconds on a 2-core CPU, and a row costs microseconds.
 BATCH = 1024
+
+
+_PROGRAMS_KEPT = 8
+_programs: dict[tuple, "Dynamics"] = {}
 
 
 class Dynamics:
@@ -43,10 +47,15 @@ class Dynamics:
             # The state fluents a move can change continuously, and the others.
             self.real_states = tuple(n for n in task.state_names if ranges[n] in ("real", "int"))
             self._bool_states = tuple(n for n in task.state_names if ranges[n] not in ("real", "int"))
-            self._constants = {"exact": (self.exact.non_fluents, self.exact.params)}
-            self._macro = jax.jit(jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)))
-            self._step = jax.jit(jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)))
-            self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
+            self._constants = {"exact": (self.exact.non_fluents, self.exact.params), "scale": jnp.asarray(task.scale)}
+            # Tasks of one shape signature run the programs of the first one built (traced once), with their own constants.
+            self._programs = _programs.setdefault((shape_signature(task), weight), self)
+            if self._programs is self:
+                self._macro = jax.jit(jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)))
+                self._step = jax.jit(jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)))
+                self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
+            while len(_programs) > _PROGRAMS_KEPT:
+                _programs.pop(next(iter(_programs)))
 
     @property
     def relaxed(self) -> CompiledModel:
@@ -55,6 +64,8 @@ class Dynamics:
 
     def compile_relaxed(self) -> CompiledModel:
         """The relaxed step, compiled now if it was not yet."""
+        if self._programs is not self:
+            self._programs.compile_relaxed()
         if self._relaxed is None:
             with float64():
                 self._relaxed = relaxed_model(self.task, self.weight)
@@ -146,22 +157,22 @@ class Dynamics:
         def size(n):
             return jnp.sum(jnp.square(second[n] - first[n]))
 
-        change = sum(size(n) for n in self._bool_states) + sum(size(n) for n in self.real_states) / self.task.scale ** 2
+        change = sum(size(n) for n in self._bool_states) + sum(size(n) for n in self.real_states) / constants["scale"] ** 2
         return jnp.where(has_boolean, change, reward1)
 
     # ---- batched programs ------------------------------------------------------
 
     def macro(self, states: dict, moves: np.ndarray, booleans: dict, has_boolean: np.ndarray):
         """Exact macro steps of a batch: (works, next states, rewards, states after the move, rewards after the move)."""
-        return _chunked(self._macro, self._constants, (states, moves, booleans, has_boolean))
+        return _chunked(self._programs._macro, self._constants, (states, moves, booleans, has_boolean))
 
     def step(self, states: dict, moves: np.ndarray, booleans: dict) -> tuple[dict, np.ndarray]:
         """One exact step per row, moves and booleans in the same action: (next states, rewards)."""
-        return _chunked(self._step, self._constants, (states, moves, booleans))
+        return _chunked(self._programs._step, self._constants, (states, moves, booleans))
 
     def objective(self, states: dict, moves: np.ndarray, booleans: dict, has_boolean: np.ndarray) -> np.ndarray:
         """The relaxed objective of each move: exactly 0 where the relaxed model sees the boolean change nothing."""
-        return _chunked(self._values, self._constants, (moves, states, booleans, has_boolean), (self.relaxed.params,))
+        return _chunked(self._programs._values, self._constants, (moves, states, booleans, has_boolean), (self.relaxed.params,))
 
     @functools.lru_cache(maxsize=8)
     def _refiner(self, iterations: int):
@@ -197,7 +208,7 @@ class Dynamics:
         self.compile_relaxed()  # before the refiner's arguments are flattened
         schedule = self.weight * (final_weight / self.weight) ** (np.arange(iterations + 1) / max(iterations, 1))
         with float64():
-            moves, value = self._refiner(iterations)(self._constants, states, booleans, has_boolean, start,
+            moves, value = self._programs._refiner(iterations)(self._constants, states, booleans, has_boolean, start,
                                                     lr, low, high, schedule)
             return np.asarray(moves), np.asarray(value)
 

@@ -47,12 +47,16 @@ def snap(dynamics: Dynamics, states: dict, moves: np.ndarray, landmarks: np.ndar
     base, rates = sensitivity(dynamics, states) if rates is None else rates
     options = []                                                                # per component: (rows, nearest + 1)
     for d in range(dims):
-        rate = rates[:, d]                                                      # (rows, entries)
+        # Only the entries this component moves can be snapped: gather them first (a few of many).
+        count = max(int((rates[:, d] != 0.0).sum(axis=1).max(initial=0)), 1)
+        first = np.argsort(rates[:, d] == 0.0, axis=1, kind="stable")[:, :count]
+        rate = np.take_along_axis(rates[:, d], first, axis=1)                  # (rows, moved entries)
+        value = np.take_along_axis(base, first, axis=1)
         moving = rate != 0.0
-        predicted = base + rate * moves[:, d:d + 1]
+        predicted = value + rate * moves[:, d:d + 1]
         with np.errstate(divide="ignore", invalid="ignore"):
             # The move that lands the entry exactly on the landmark: (landmark - value) / rate.
-            aimed = (landmarks[:, None, :] - base[:, :, None]) / np.where(moving, rate, 1.0)[:, :, None]
+            aimed = (landmarks[:, None, :] - value[:, :, None]) / np.where(moving, rate, 1.0)[:, :, None]
         gap = np.abs(landmarks[:, None, :] - predicted[:, :, None])
         aimed = np.where(moving[:, :, None] & (gap <= radius), aimed, np.nan).reshape(rows, -1)
         order = np.argsort(np.where(np.isnan(aimed), np.inf, np.abs(aimed - moves[:, d:d + 1])), axis=1)
