@@ -1,21 +1,16 @@
-"""The map between physics and the symbolic state: fluents read from MuJoCo, and poses and joint targets from fluents."""
+"""The map between physics and the symbolic state: fluents read from MuJoCo through the scene's arm, and fluents of a state."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import mujoco
-import numpy as np
 
 from tamp_mj.errors import StateError
-from tamp_mj.layout import CAN_HEIGHT, GRIP_CLEARANCE, GRIP_SQUEEZE, LIFT, PAD_RISE, Layout
+from tamp_mj.layout import CAN_HEIGHT
 from tamp_mj.problem import Problem
+from tamp_mj.scene import Scene
 from tamp_mj.symbolic_state import CanState, SymbolicState
-
-if TYPE_CHECKING:
-    from tamp_mj.scene import Scene
 
 FluentValues = dict[str, "bool | float"]
 """Grounded fluents in RDDL's notation ('on-shelf(c0, s1)', 'x_position_a') to their values."""
@@ -47,70 +42,6 @@ POSITION_TOLERANCE of a valid one: physics needs cans of MIN_CAN_SIDE (0.44 unit
 validation keeps SAFE_POSITION_Y over EPSILON plus the deepest can in front of MIN_Y."""
 
 
-@dataclass(frozen=True)
-class JointTargets:
-    """Set-points of the arm's actuators, in world metres: boom centre x, tip y, board height z, the
-    hand's reach ahead of the tip, grip opening, the hand's shift off the centre line and how far it is lowered."""
-
-    x: float
-    y: float
-    z: float
-    reach: float
-    grip: float
-    shift: float = 0.0
-    lower: float = 0.0
-
-    def with_(self, **changes: float) -> "JointTargets":
-        """A copy with some targets changed."""
-        return replace(self, **changes)
-
-
-def arm_targets(layout: Layout, state: SymbolicState) -> JointTargets:
-    """The actuator targets that realise the arm's part of `state`: a free hand raised and closed, or
-    lowered onto the held can, which rides LIFT above the board centred on the arm."""
-    problem = layout.problem
-    x = layout.world_x(state.arm_x + 0.5 * problem.arm_width)
-    y = layout.world_y(state.arm_y)
-    z = layout.board_tops[state.working_shelf]
-    if state.held_can is None:
-        return JointTargets(x, y, z, 0.0, 0.0)
-    can = state.held_can
-    reach = grasp_reach(layout, state.cans[can].y - state.arm_y, can)
-    return JointTargets(x, y, z + LIFT, reach, layout.can_radii[can] - GRIP_SQUEEZE, shift=0.0, lower=PAD_RISE)
-
-
-def grasp_reach(layout: Layout, depth: float, can: str) -> float:
-    """The reach (m) that centres the pads on a can whose front is `depth` RDDL units ahead of the tip."""
-    size_y = layout.problem.can_sizes[can][1]
-    # At zero reach the pads end at the tip; their middle is half a pad behind it.
-    return (depth + 0.5 * size_y) * layout.scale + 0.5 * layout.pad_length
-
-
-def open_grip(layout: Layout, can: str) -> float:
-    """The pad opening (m) that clears `can` by GRIP_CLEARANCE and stays inside its footprint (see layout.PAD_ROOM)."""
-    return layout.can_radii[can] + GRIP_CLEARANCE
-
-
-def grasp_shift(layout: Layout, state: SymbolicState, can: str) -> float:
-    """The hand's shift (m) that centres the pads on `can` where it stands, beside the arm's centre line."""
-    size_x = layout.problem.can_sizes[can][0]
-    offset = (state.cans[can].x + 0.5 * size_x) - (state.arm_x + 0.5 * layout.problem.arm_width)
-    return offset * layout.scale
-
-
-def can_position(layout: Layout, can: str, state: SymbolicState) -> np.ndarray:
-    """The world position (m) of a can's centre in `state`; a held can rides LIFT above the working shelf."""
-    size_x, size_y = layout.problem.can_sizes[can]
-    place = state.cans[can]
-    shelf = place.shelf if place.shelf is not None else state.working_shelf
-    lift = LIFT if place.shelf is None else 0.0
-    return np.array([
-        layout.world_x(place.x + 0.5 * size_x),
-        layout.world_y(place.y + 0.5 * size_y),
-        layout.board_tops[shelf] + 0.5 * CAN_HEIGHT + lift,
-    ])
-
-
 def fluent_values(problem: Problem, state: SymbolicState) -> FluentValues:
     """The state's grounded fluents, and the safe-position flag the domain derives from them."""
     values: FluentValues = {
@@ -129,23 +60,22 @@ def fluent_values(problem: Problem, state: SymbolicState) -> FluentValues:
     return values
 
 
-def read_fluents(scene: "Scene", data: mujoco.MjData) -> FluentValues:
+def read_fluents(scene: Scene, data: mujoco.MjData) -> FluentValues:
     """The fluents that the physical state shows, by the same names as fluent_values."""
     problem, layout = scene.problem, scene.layout
-    touching = _contact_pairs(data)
-    arm_y = layout.units_y(float(data.qpos[scene.qpos["arm_y"]]))
-    arm_z = float(data.qpos[scene.qpos["arm_z"]])
+    touching = contact_pairs(data)
+    arm = scene.rig.pose(data)
     values: FluentValues = {
-        "x_position_a": layout.units_x(float(data.qpos[scene.qpos["arm_x"]])) - 0.5 * problem.arm_width,
-        "y_position_a": arm_y,
-        "safe-position": arm_y < problem.bounds.y0 - SAFE_MARGIN,
+        "x_position_a": arm.x,
+        "y_position_a": arm.y,
+        "safe-position": arm.y < problem.bounds.y0 - SAFE_MARGIN,
     }
     for shelf in problem.shelves:
-        values[f"working-shelf({shelf})"] = abs(arm_z - layout.board_tops[shelf]) <= HEIGHT_TOLERANCE
+        values[f"working-shelf({shelf})"] = abs(arm.board - layout.board_tops[shelf]) <= HEIGHT_TOLERANCE
     for can in problem.cans:
         geom, body = scene.can_geoms[can], scene.can_bodies[can]
-        pads_touch = all(frozenset((geom, pad)) in touching for pad in scene.pad_geoms)
-        values[f"holding({can})"] = pads_touch and bool(data.eq_active[scene.welds[can]])
+        grips = scene.rig.grips(geom, touching)
+        values[f"holding({can})"] = grips and bool(data.eq_active[scene.welds[can]])
         for shelf in problem.shelves:
             values[f"on-shelf({can}, {shelf})"] = _rests_on(scene, data, can, shelf, touching)
         size_x, size_y = problem.can_sizes[can]
@@ -155,7 +85,7 @@ def read_fluents(scene: "Scene", data: mujoco.MjData) -> FluentValues:
     return values
 
 
-def read_state(scene: "Scene", data: mujoco.MjData) -> SymbolicState:
+def read_state(scene: Scene, data: mujoco.MjData) -> SymbolicState:
     """The symbolic state that physics is in; StateError if it is in none (a fallen can, no working shelf)."""
     return state_of(scene.problem, read_fluents(scene, data))
 
@@ -185,7 +115,7 @@ def is_upright(data: mujoco.MjData, body: int) -> bool:
     return float(data.xmat[body][8]) >= math.cos(UPRIGHT_TOLERANCE)
 
 
-def _rests_on(scene: "Scene", data: mujoco.MjData, can: str, shelf: str, touching: set[frozenset[int]]) -> bool:
+def _rests_on(scene: Scene, data: mujoco.MjData, can: str, shelf: str, touching: set[frozenset[int]]) -> bool:
     """Support: upright, touching the board, its bottom at the board's top and its centre over the board."""
     body = scene.can_bodies[can]
     x, y, z = (float(v) for v in data.xpos[body])
@@ -200,7 +130,7 @@ def _rests_on(scene: "Scene", data: mujoco.MjData, can: str, shelf: str, touchin
     )
 
 
-def _contact_pairs(data: mujoco.MjData) -> set[frozenset[int]]:
+def contact_pairs(data: mujoco.MjData) -> set[frozenset[int]]:
     """The pairs of geoms in contact."""
     return {frozenset((int(a), int(b))) for a, b in data.contact.geom[: data.ncon]}
 

@@ -22,6 +22,7 @@ from tamp_mj.errors import PhysicsError, PlanningError, PreconditionError, State
 from tamp_mj.executor import Executor, Observer
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.problem import Problem
+from tamp_mj.arms import DEFAULT_ARM
 from tamp_mj.scene import Scene, build_scene
 from tamp_mj.simulator import Simulator
 from tamp_mj.symbolic_state import SymbolicState
@@ -116,10 +117,11 @@ class ExecutorWorld:
 
     @classmethod
     def build(
-        cls, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None
+        cls, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None,
+        arm: str = DEFAULT_ARM,
     ) -> "ExecutorWorld":
-        """A world around a new executor of the problem (on `scene` if given, else a new one)."""
-        return cls(Executor(problem, seed=seed, scene=scene if scene is not None else build_scene(problem), observer=observer), seed)
+        """A world around a new executor of the problem (on `scene` if given, else a new one with `arm`)."""
+        return cls(Executor(problem, seed=seed, scene=scene if scene is not None else build_scene(problem, arm), observer=observer), seed)
 
     def reset(self, seed: int | None = None) -> None:
         """A fresh executor of the same kind on the same scene: the cans back in place, the noise restarted (from `seed` if given)."""

@@ -9,19 +9,10 @@ from typing import Iterable, Protocol, Sequence
 import mujoco
 import numpy as np
 
-from tamp_mj.abstraction import (
-    POSITION_TOLERANCE,
-    FluentValues,
-    JointTargets,
-    arm_targets,
-    fluent_values,
-    grasp_shift,
-    open_grip,
-    read_fluents,
-    read_state,
-    state_of,
-)
+from tamp_mj.abstraction import POSITION_TOLERANCE, FluentValues, contact_pairs, fluent_values, read_fluents, read_state, state_of
 from tamp_mj.actions import Action, boolean_parts, describe, split
+from tamp_mj.arms import DEFAULT_ARM
+from tamp_mj.arms.base import Primitive, Refusal, Segment
 from tamp_mj.errors import PhysicsError
 from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.problem import Problem
@@ -33,16 +24,8 @@ from tamp_mj.transition import Transition
 CONTROL_PERIOD = 0.01
 """Seconds of simulated time between two updates of the actuators' set-points (5 physics steps)."""
 
-SPEEDS = {"x": 0.25, "y": 0.25, "z": 0.15, "reach": 0.1, "shift": 0.1, "lower": 0.1, "grip": 0.05}
-"""Mean speed (m/s) of each set-point along a motion; slow enough that the position servos track the
-path within a few millimetres, so physics sweeps the path the domain checks, and fast enough to run."""
-
-SETTLE_POSITION = 0.001
-"""Metres within which every arm joint must be at its target for a motion to count as finished: a
-carried can's weight, not gravity-compensated, holds the z servo some 0.6 mm below its set-point."""
-
 SETTLE_SPEED = 0.005
-"""m/s (or rad/s) under which every joint and every can must move for a motion to count as finished."""
+"""m/s under which every can must move for a motion to count as finished (the arm has its own test)."""
 
 SETTLE_TIMEOUT = 2.0
 """Simulated seconds a motion may take to settle after its path ends; blocked motions stop here."""
@@ -50,11 +33,7 @@ SETTLE_TIMEOUT = 2.0
 MAX_SPEED = 20.0
 """m/s: no part of the scene moves anywhere near this fast unless the simulation has blown up."""
 
-AXES = ("x", "y", "z", "reach", "shift", "lower", "grip")
-ACTUATOR_OF = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "shift": "shift", "lower": "lower", "grip": "grip"}
 WARNINGS = tuple(mujoco.mjtWarning(i).name for i in range(mujoco.mjtWarning.mjNWARNING.value))
-
-SERVO_JOINTS = {"x": "arm_x", "y": "arm_y", "z": "arm_z", "reach": "reach", "shift": "shift", "lower": "lower"}
 
 
 @dataclass(frozen=True)
@@ -124,16 +103,18 @@ class Executor:
     """Drives a problem's scene through plan steps that pyRDDLGym predicts, recording the mirror's verdict."""
 
     def __init__(
-        self, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None
+        self, problem: Problem, seed: int = 0, scene: Scene | None = None, observer: Observer | None = None,
+        arm: str = DEFAULT_ARM,
     ) -> None:
         self.problem = problem
-        self.scene = scene if scene is not None else build_scene(problem)
+        self.scene = scene if scene is not None else build_scene(problem, arm)
         self.model = self.scene.model
         self.data = self.scene.make_data()
+        self.rig = self.scene.rig
         self.simulator = Simulator(problem, seed=seed)
         self.concurrent = is_concurrent(problem)
         self.observer = observer
-        self.targets = arm_targets(self.scene.layout, problem.initial)
+        self.ctrl = self.data.ctrl.copy()
         self.records: list[StepRecord] = []
         self.timing = Timing()
         self._next_frame = 0.0
@@ -165,19 +146,23 @@ class Executor:
             self._observe(self.observer.begin_step, index, self._action, transition.state)
         sim_start = self.data.time
         self._settled = True
+        self._refusals: list[Refusal] = []
         if self.concurrent:
             outcome, part_mismatches = self._enact_parts(index, action, before, transition)
         else:
             outcome, part_mismatches = self._enact(action, before, transition), ()
         predicted = fluent_values(self.problem, transition.state)
         physical = read_fluents(self.scene, self.data)
+        refused = tuple(
+            Mismatch(index, r.fluent, predicted[r.fluent], physical[r.fluent], when=f"refused: {r.outcome}") for r in self._refusals
+        )
         record = StepRecord(
             step=index,
             action=self._action,
             outcome=outcome,
             predicted=predicted,
             physical=physical,
-            mismatches=_first_seen(part_mismatches + compare(index, predicted, physical)),
+            mismatches=_first_seen(refused + part_mismatches + compare(index, predicted, physical)),
             settled=self._settled,
             sim_seconds=self.data.time - sim_start,
             goal_reached=transition.goal_reached,
@@ -249,78 +234,55 @@ class Executor:
         return "; ".join(outcomes), tuple(mismatches)
 
     def _enact(self, action: Action, before: SymbolicState, transition: Transition) -> str:
-        after, layout = transition.state, self.scene.layout
+        after = transition.state
         booleans = boolean_parts(action)
         if len(booleans) != 1:
             # Moves, or a no-op: x then y as far as the domain let them go.
-            self._sweep(arm_targets(layout, after))
-            return _move_outcome(action, transition)
+            return self._perform(Primitive("move"), before, after) or _move_outcome(action, transition)
         if not transition.applied:
-            self._move(self.targets)
-            return "not applied"
+            return self._perform(Primitive("hold"), before, after) or "not applied"
         lifted, objects = split(booleans[0])
         if lifted == "pick-up":
             can = objects[0]
             success = np.asarray(transition.fluents["pick-up-success"]).reshape(-1)[self.problem.cans.index(can)]
             if not success:
                 # The sampled failure: the raised gripper closes on air.
-                start = self.targets
-                self._move(start.with_(grip=open_grip(layout, can)))
-                self._move(start)
-                return "failed: closed on air"
-            self._pick_up(before, after, can)
-        elif lifted == "put-down":
-            self._put_down(after, objects[0])
-        else:
-            self._sweep(arm_targets(layout, after))
-        return "applied"
+                return self._perform(Primitive("close-on-air", can), before, after) or "failed: closed on air"
+            return self._perform(Primitive("pick-up", can), before, after) or "applied"
+        if lifted == "put-down":
+            return self._perform(Primitive("put-down", objects[0]), before, after) or "applied"
+        kind = {"extend-to-shelf": "extend", "retract-off-shelf": "retract"}.get(lifted, lifted)
+        return self._perform(Primitive(kind), before, after) or "applied"
 
-    def _sweep(self, final: JointTargets) -> None:
-        """x, then y, then z: the order in which the domain checks a step's collisions.
+    def _perform(self, primitive: Primitive, before: SymbolicState, after: SymbolicState) -> str | None:
+        """Asks the arm for the primitive's motion and drives it; the refusal's outcome if the arm cannot,
+        with the arm left where it was (the step's mismatches then name the fluent it breaks)."""
+        motion = self.rig.motion(primitive, before, after, self.ctrl)
+        if isinstance(motion, Refusal):
+            self._refusals.append(motion)
+            self._settle()
+            return motion.outcome
+        for segment in motion:
+            self._drive(segment)
+        return None
 
-        A move is move_x then move_y from the pose after move_x; extend and retract move in y
-        only; change-shelf moves in z only, in the safe position."""
-        self._move(self.targets.with_(x=final.x))
-        self._move(self.targets.with_(y=final.y))
-        self._move(final)
-
-    def _pick_up(self, before: SymbolicState, after: SymbolicState, can: str) -> None:
-        """From above: the raised hand opens over the can, comes down around it inside its footprint,
-        closes, lifts it and centres it on the arm, where the domain's pick-up puts it."""
-        layout, start = self.scene.layout, self.targets
-        final = arm_targets(layout, after)
-        over = start.with_(shift=grasp_shift(layout, before, can), grip=open_grip(layout, can))
-        self._move(over)
-        self._move(over.with_(reach=final.reach))
-        around = over.with_(reach=final.reach, lower=final.lower)
-        self._move(around)
-        closed = around.with_(grip=final.grip)
-        self._move(closed)
-        self._engage(can)
-        self._move(closed.with_(z=final.z))
-        self._move(final)
-
-    def _put_down(self, after: SymbolicState, can: str) -> None:
-        """Lowers the can onto the board, lets go, opens inside its footprint, and raises the hand off it."""
-        layout, start = self.scene.layout, self.targets
-        final = arm_targets(layout, after)
-        lowered = start.with_(z=final.z)
-        self._move(lowered)
-        self.data.eq_active[self.scene.welds[can]] = 0
-        opened = lowered.with_(grip=open_grip(layout, can))
-        self._move(opened)
-        self._move(opened.with_(lower=final.lower))
-        self._move(final)
+    def _drive(self, segment: Segment) -> None:
+        """One segment: release a can if asked, follow its set-points, settle, grasp a can if asked."""
+        if segment.release is not None:
+            self.data.eq_active[self.scene.welds[segment.release]] = 0
+        self._move(segment.points)
+        if segment.grasp is not None:
+            self._engage(segment.grasp)
+        if segment.memory is not None:
+            self.data.userdata[: len(segment.memory)] = segment.memory
 
     def _engage(self, can: str) -> None:
-        """Switches the can's weld on, at the pose it has now, if and only if both pads touch it."""
+        """Switches the can's weld on, at the pose it has now, if and only if the arm's grip touches it."""
         scene, data = self.scene, self.data
-        geom = scene.can_geoms[can]
-        pairs = {frozenset((int(a), int(b))) for a, b in data.contact.geom[: data.ncon]}
-        if not all(frozenset((geom, pad)) in pairs for pad in scene.pad_geoms):
+        if not self.rig.grips(scene.can_geoms[can], contact_pairs(data)):
             return
         weld = scene.welds[can]
-        hand, body = scene.hand, scene.can_bodies[can]
+        hand, body = self.rig.hand, scene.can_bodies[can]
         # relpose is the can's pose in the hand's frame: zero error, so the weld engages without a jump.
         rel_pos = data.xmat[hand].reshape(3, 3).T @ (data.xpos[body] - data.xpos[hand])
         rel_quat = np.zeros(4)
@@ -334,25 +296,28 @@ class Executor:
 
     # -- driving the actuators ----------------------------------------------------------------
 
-    def _move(self, goal: JointTargets) -> None:
-        """Drives the set-points to `goal` along a smooth path, then waits for the arm and cans to settle."""
-        start = self.targets
-        deltas = {axis: getattr(goal, axis) - getattr(start, axis) for axis in AXES}
+    def _move(self, points: np.ndarray) -> None:
+        """Drives the set-points through `points` (rows) along a smooth path, then waits for the arm and cans to settle.
+
+        Each stretch between two points takes the time its slowest actuator needs at the rig's speeds;
+        one smoothstep over the whole path starts and ends it at rest."""
+        path = np.vstack([self.ctrl, points])
         # Smoothstep peaks at 1.5 times its mean speed.
-        duration = max(1.5 * abs(d) / SPEEDS[axis] for axis, d in deltas.items())
-        ticks = int(np.ceil(duration / CONTROL_PERIOD))
+        stretch = 1.5 * np.max(np.abs(np.diff(path, axis=0)) / self.rig.speeds, axis=1)
+        elapsed = np.concatenate([[0.0], np.cumsum(stretch)])
+        ticks = int(np.ceil(elapsed[-1] / CONTROL_PERIOD))
         for tick in range(1, ticks + 1):
             s = tick / ticks
-            blend = s * s * (3.0 - 2.0 * s)
-            self._tick(start.with_(**{a: getattr(start, a) + blend * d for a, d in deltas.items()}))
-        self.targets = goal
+            when = s * s * (3.0 - 2.0 * s) * elapsed[-1]
+            self._tick(_along(path, elapsed, when))
+        self.ctrl = path[-1].copy()
         self._settle()
 
     def _settle(self) -> None:
         """Holds the set-points until the arm and cans are still; at least one tick, so contacts are fresh."""
         waited = 0.0
         while True:
-            self._tick(self.targets)
+            self._tick(self.ctrl)
             waited += CONTROL_PERIOD
             if self._is_settled():
                 return
@@ -360,10 +325,9 @@ class Executor:
                 self._settled = False
                 return
 
-    def _tick(self, targets: JointTargets) -> None:
-        data, scene = self.data, self.scene
-        for axis in AXES:
-            data.ctrl[scene.actuators[ACTUATOR_OF[axis]]] = getattr(targets, axis)
+    def _tick(self, ctrl: np.ndarray) -> None:
+        data = self.data
+        data.ctrl[:] = ctrl
         steps = int(round(CONTROL_PERIOD / self.model.opt.timestep))
         mujoco.mj_step(self.model, data, nstep=steps)
         self.timing.physics_steps += steps
@@ -373,15 +337,10 @@ class Executor:
             self._next_frame += self.observer.frame_period
 
     def _is_settled(self) -> bool:
-        scene, data = self.scene, self.data
-        for axis, joint in SERVO_JOINTS.items():
-            if abs(data.qpos[scene.qpos[joint]] - getattr(self.targets, axis)) > SETTLE_POSITION:
-                return False
-        arm_dofs = [scene.dofs[j] for j in scene.dofs]
-        if np.max(np.abs(data.qvel[arm_dofs])) > SETTLE_SPEED:
+        if not self.rig.settled(self.data, self.ctrl):
             return False
-        can_dofs = [d + i for d in scene.can_dofs.values() for i in range(3)]
-        return bool(np.max(np.abs(data.qvel[can_dofs])) <= SETTLE_SPEED)
+        can_dofs = [d + i for d in self.scene.can_dofs.values() for i in range(3)]
+        return bool(np.max(np.abs(self.data.qvel[can_dofs])) <= SETTLE_SPEED)
 
     def _check_health(self) -> None:
         data = self.data
@@ -451,6 +410,16 @@ def _first_seen(mismatches: tuple[Mismatch, ...]) -> tuple[Mismatch, ...]:
     for mismatch in mismatches:
         first.setdefault(mismatch.fluent, mismatch)
     return tuple(first.values())
+
+
+def _along(path: np.ndarray, elapsed: np.ndarray, when: float) -> np.ndarray:
+    """The set-points `when` seconds along a path whose points are reached at `elapsed`."""
+    if elapsed[-1] <= 0.0:
+        return path[-1]
+    i = int(np.clip(np.searchsorted(elapsed, when, side="right") - 1, 0, len(path) - 2))
+    span = elapsed[i + 1] - elapsed[i]
+    blend = 0.0 if span <= 0.0 else (when - elapsed[i]) / span
+    return path[i] + blend * (path[i + 1] - path[i])
 
 
 def _move_outcome(action: Action, transition: Transition) -> str:

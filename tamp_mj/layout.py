@@ -5,10 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
+import numpy as np
+
 from tamp_mj.problem import Problem
+from tamp_mj.symbolic_state import SymbolicState
 
 METRES_PER_UNIT = 0.05
-"""The one scale of the physical mirror: an RDDL unit is 5 cm, so the paper's 10 x 10 shelf is
+"""The gantry's scale (each arm has its own, tamp_mj/arms/): an RDDL unit is 5 cm, so the paper's 10 x 10 shelf is
 50 cm square and its 1 x 1 can a 3.8 cm wide, 10 cm tall can in a 5 cm footprint."""
 
 CAN_HEIGHT = 0.10
@@ -61,6 +64,10 @@ BOARD_THICKNESS = 0.02
 HEADROOM = 0.06
 """Air between a can's top and the board above: room for the raised hand and a lifted can."""
 
+POST_SIZE = 0.02
+"""Side of the shelves' frame's square corner posts (m); they stand outside the boards' x range, so
+outside every footprint the domain can give a can or the arm."""
+
 BOTTOM_BOARD_TOP = 0.30
 """Height of the bottom board's top above the floor."""
 
@@ -77,11 +84,11 @@ class Layout:
     board_tops: Mapping[str, float]
     can_radii: Mapping[str, float]
     pad_length: float
-
-    @property
-    def scale(self) -> float:
-        """Metres per RDDL unit."""
-        return METRES_PER_UNIT
+    """The gantry's pads' length (m); the Jaco's hand does not use it."""
+    scale: float = METRES_PER_UNIT
+    """Metres per RDDL unit."""
+    headroom: float = HEADROOM
+    """Air between a can's top and the board above (m)."""
 
     @property
     def centre_x(self) -> float:
@@ -90,34 +97,34 @@ class Layout:
 
     def world_x(self, x: float) -> float:
         """World x (m) of an RDDL x."""
-        return (x - self.centre_x) * METRES_PER_UNIT
+        return (x - self.centre_x) * self.scale
 
     def world_y(self, y: float) -> float:
         """World y (m) of an RDDL y; the shelves' front edge is at y = 0."""
-        return (y - self.problem.bounds.y0) * METRES_PER_UNIT
+        return (y - self.problem.bounds.y0) * self.scale
 
     def units_x(self, x: float) -> float:
         """RDDL x of a world x (m)."""
-        return x / METRES_PER_UNIT + self.centre_x
+        return x / self.scale + self.centre_x
 
     def units_y(self, y: float) -> float:
         """RDDL y of a world y (m)."""
-        return y / METRES_PER_UNIT + self.problem.bounds.y0
+        return y / self.scale + self.problem.bounds.y0
 
     @property
     def shelf_width(self) -> float:
         """A board's extent in x (m)."""
-        return (self.problem.bounds.x1 - self.problem.bounds.x0) * METRES_PER_UNIT
+        return (self.problem.bounds.x1 - self.problem.bounds.x0) * self.scale
 
     @property
     def shelf_depth(self) -> float:
         """A board's extent in y (m)."""
-        return (self.problem.bounds.y1 - self.problem.bounds.y0) * METRES_PER_UNIT
+        return (self.problem.bounds.y1 - self.problem.bounds.y0) * self.scale
 
     @property
     def top(self) -> float:
         """Height of the stack's top, above the highest shelf's headroom (m)."""
-        return max(self.board_tops.values()) + CAN_HEIGHT + HEADROOM
+        return max(self.board_tops.values()) + CAN_HEIGHT + self.headroom
 
 
 def can_radius(size: tuple[float, float]) -> float:
@@ -134,3 +141,16 @@ def make_layout(problem: Problem) -> Layout:
     # stay inside its footprint, so they never reach a neighbour behind or in front of it.
     pad_length = 2.0 * min(radii.values())
     return Layout(problem, board_tops, radii, pad_length)
+
+
+def can_position(layout: Layout, can: str, state: SymbolicState) -> np.ndarray:
+    """The world position (m) of a can's centre in `state`; a held can rides LIFT above the working shelf."""
+    size_x, size_y = layout.problem.can_sizes[can]
+    place = state.cans[can]
+    shelf = place.shelf if place.shelf is not None else state.working_shelf
+    lift = LIFT if place.shelf is None else 0.0
+    return np.array([
+        layout.world_x(place.x + 0.5 * size_x),
+        layout.world_y(place.y + 0.5 * size_y),
+        layout.board_tops[shelf] + 0.5 * CAN_HEIGHT + lift,
+    ])

@@ -33,7 +33,7 @@ class ContactAudit:
         self.names = {i: mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, i) or "" for i in range(model.ngeom)}
         self.can_of = {geom: can for can, geom in scene.can_geoms.items()}
         self.boards = set(scene.board_geoms.values())
-        self.pads = set(scene.pad_geoms)
+        self.pads = set(scene.rig.grip_geoms)
         self.violations: list[tuple[int, str, str, str]] = []
         self._step, self._action, self._allowed = -1, "start", set()
         self._held: str | None = None

@@ -10,14 +10,9 @@ import numpy as np
 import pytest
 
 from tamp_mj import StateError, load_problem
-from tamp_mj.abstraction import (
-    arm_targets,
-    can_position,
-    fluent_values,
-    read_fluents,
-    read_state,
-)
-from tamp_mj.layout import LIFT, METRES_PER_UNIT
+from tamp_mj.abstraction import fluent_values, read_fluents, read_state
+from tamp_mj.arms.gantry import arm_targets
+from tamp_mj.layout import LIFT, METRES_PER_UNIT, can_position
 from tamp_mj.scene import build_scene
 from tamp_mj.symbolic_state import CanState
 
@@ -71,14 +66,14 @@ def test_a_can_lifted_above_its_board_is_not_on_it(instance0):
 
 def test_the_working_shelf_follows_the_arms_height_and_the_safe_position_its_depth(instance0):
     scene, data = settled(instance0)
-    data.qpos[scene.qpos["arm_z"]] = scene.layout.board_tops["s2"]
-    data.qpos[scene.qpos["arm_y"]] = 0.0  # the tip on the front edge: on the shelf, as after extend
+    data.qpos[scene.rig.qpos["arm_z"]] = scene.layout.board_tops["s2"]
+    data.qpos[scene.rig.qpos["arm_y"]] = 0.0  # the tip on the front edge: on the shelf, as after extend
     mujoco.mj_forward(scene.model, data)
     values = read_fluents(scene, data)
     assert values["working-shelf(s2)"] and not values["working-shelf(s1)"]
     assert not values["safe-position"]
-    data.qpos[scene.qpos["arm_z"]] = 0.5 * sum(scene.layout.board_tops.values())
-    data.qpos[scene.qpos["arm_y"]] = -0.25
+    data.qpos[scene.rig.qpos["arm_z"]] = 0.5 * sum(scene.layout.board_tops.values())
+    data.qpos[scene.rig.qpos["arm_y"]] = -0.25
     mujoco.mj_forward(scene.model, data)
     values = read_fluents(scene, data)
     assert not values["working-shelf(s1)"] and not values["working-shelf(s2)"]

@@ -65,7 +65,7 @@ def test_a_held_can_that_slips_without_its_weld_is_reported_at_the_step_it_slipp
         assert executor.step(action).consistent
     # The fault: no weld, and pads that cannot hold by friction either.
     executor.data.eq_active[executor.scene.welds["c0"]] = 0
-    pads = list(executor.scene.pad_geoms)
+    pads = list(executor.rig.grip_geoms)
     executor.model.geom_priority[pads] = 1
     executor.model.geom_friction[pads] = 0.0
     record = executor.step(HAND_PLAN[4])

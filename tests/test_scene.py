@@ -8,7 +8,9 @@ import pytest
 
 from tamp_mj import actions as A
 from tamp_mj import load_problem
-from tamp_mj.abstraction import is_upright, open_grip, read_fluents
+from tamp_mj.abstraction import is_upright, read_fluents
+from tamp_mj.arms.gantry import MODEL as GANTRY_MODEL
+from tamp_mj.arms.gantry import open_grip
 from tamp_mj.executor import Executor
 from tamp_mj.generator import GeneratorSpec, generate_instance
 from tamp_mj.layout import CAN_HEIGHT, HEADROOM, METRES_PER_UNIT
@@ -33,13 +35,17 @@ def assert_stable_for_a_second(problem) -> None:
         assert values[f"on-shelf({can}, {problem.initial.cans[can].shelf})"], can
 
 
-def test_the_base_model_loads_alone_with_a_home_keyframe_and_named_sites():
+def test_the_rack_loads_alone_with_two_cameras_and_the_contact_options():
     model = mujoco.MjModel.from_xml_path(str(BASE_MODEL))
-    assert model.key("home").id == 0
-    assert {model.site(i).name for i in range(model.nsite)} == {"tip", "tool"}
     assert {model.camera(i).name for i in range(model.ncam)} == {"front_three_quarter", "into_shelves"}
     assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
     assert model.opt.impratio >= 10
+
+
+def test_the_gantry_model_loads_alone_with_a_home_keyframe_and_named_sites():
+    model = mujoco.MjModel.from_xml_path(str(GANTRY_MODEL))
+    assert model.key("home").id == 0
+    assert {model.site(i).name for i in range(model.nsite)} == {"tip", "tool"}
 
 
 @pytest.mark.parametrize("instance", [0, 1, 2, 3])
@@ -72,7 +78,7 @@ def test_cans_are_cylinders_inside_their_footprints_and_the_boom_inside_the_arms
     for can, geom in scene.can_geoms.items():
         assert scene.model.geom_type[geom] == mujoco.mjtGeom.mjGEOM_CYLINDER
         assert 2 * scene.model.geom_size[geom][0] < min(problem.can_sizes[can]) * METRES_PER_UNIT
-    boom = scene.model.geom("boom_collision").id
+    boom = scene.model.geom("gantry/boom_collision").id
     assert 2 * scene.model.geom_size[boom][0] < problem.arm_width * METRES_PER_UNIT
 
 
@@ -115,7 +121,7 @@ def test_a_footprint_holds_its_can_and_the_open_pads_and_the_frame_stands_outsid
     problem = generated(5, tmp_path)
     scene = build_scene(problem)
     layout, model = scene.layout, scene.model
-    pad = model.geom("pad_left_collision").id
+    pad = model.geom("gantry/pad_left_collision").id
     for can, (size_x, size_y) in problem.can_sizes.items():
         outer = open_grip(layout, can) + 2 * model.geom_size[pad][0]
         assert outer < 0.5 * size_x * METRES_PER_UNIT
@@ -130,7 +136,7 @@ def test_the_raised_hand_clears_every_cans_top_and_the_board_above(tmp_path):
     scene = build_scene(problem)
     data = scene.make_data()
     board = scene.layout.board_tops[problem.initial.working_shelf]
-    for pad in scene.pad_geoms:
+    for pad in scene.rig.grip_geoms:
         centre, half = data.geom_xpos[pad][2], scene.model.geom_size[pad][2]
         assert centre - half > board + CAN_HEIGHT + 0.005
         assert centre + half < board + CAN_HEIGHT + HEADROOM - 0.005

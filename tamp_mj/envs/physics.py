@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from tamp_mj.arms import DEFAULT_ARM, get_arm
 from tamp_mj.envs.can_storage import CanStorageEnv
 from tamp_mj.episode import ExecutorWorld, World, WorldStep
 from tamp_mj.errors import PhysicsError, StateError
@@ -22,15 +23,17 @@ class CanStoragePhysicsEnv(CanStorageEnv):
     step's verdict: whether physics agreed with the prediction, when the step was checked and when
     physics was read again to predict the next one, and, if not, each fluent that differed. A
     physics blow-up or a physical state that is no symbolic state (a fallen can) ends the episode
-    by truncation, with the reason in `info['error']`. `render_mode='rgb_array'` gives the
+    by truncation, with the reason in `info['error']`. `arm=` picks the arm (tamp_mj.arms.ARMS). `render_mode='rgb_array'` gives the
     off-screen MuJoCo frame (MUJOCO_GL=egl without a display)."""
 
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, arm: str = DEFAULT_ARM, **kwargs: Any) -> None:
+        get_arm(arm)  # an unknown arm fails here, naming the choices
+        self.arm = arm
         super().__init__(*args, **kwargs)
         self._view: SceneView | None = None
 
     def _make_world(self) -> World:
-        return ExecutorWorld.build(self.problem)
+        return ExecutorWorld.build(self.problem, arm=self.arm)
 
     def step(self, action: dict) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One step in physics; a blow-up truncates the episode and says why in info['error']."""

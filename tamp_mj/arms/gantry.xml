@@ -1,5 +1,5 @@
 <!--
-  shelf_arm: a gantry arm in front of a stack of shelves, carrying a parallel gripper.
+  gantry: a Cartesian gantry arm, carrying a parallel gripper.
 
   Kinematic chain: carriage_x (slide x, along the shelves) > carriage_z (slide z, height) >
   boom (slide y, depth; its front end is the RDDL arm's tip) > hand (slides "reach" in y, a
@@ -14,35 +14,20 @@
   Joint values are world metres: arm_x is the boom's centre line, arm_y its tip, arm_z the top
   of the board the arm works on (the boom sits at a can's mid-height above it, the raised hand's
   pads above a can's top, the lowered pads around a can's upper part).
-  tamp_mj/scene.py loads this file, sizes the boom, pads and joint ranges from an RDDL instance,
-  and adds the shelf boards and cans; the numbers below are those of the paper's instances
+  tamp_mj/arms/gantry.py loads this file, sizes the boom, pads and joint ranges from an RDDL instance,
+  and attaches it to the rack (models/rack.xml); the numbers below are those of the paper's instances
   (10 x 10 shelves, a 1-wide arm, 0.05 m per RDDL unit), so the file also loads on its own.
 
   Collision bits: 1 static world (floor, boards), 2 cans, 4 robot. The robot collides with the
   world and with cans, never with itself.
 -->
-<mujoco model="shelf_arm">
+<mujoco model="gantry">
   <compiler angle="radian" autolimits="true"/>
-
-  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
-
-  <visual>
-    <global offwidth="1280" offheight="960" azimuth="135" elevation="-25"/>
-    <quality shadowsize="0"/>
-    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0 0 0"/>
-  </visual>
-
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.82 0.80" rgb2="0.74 0.74 0.72"
-      width="300" height="300"/>
-    <material name="floor" texture="grid" texrepeat="8 8" reflectance="0"/>
     <material name="steel" rgba="0.55 0.57 0.60 1"/>
     <material name="arm" rgba="0.12 0.12 0.14 1"/>
     <material name="pad" rgba="0.85 0.55 0.10 1"/>
-    <material name="wood" rgba="0.55 0.36 0.20 1"/>
-    <material name="can" rgba="0.80 0.12 0.10 1"/>
   </asset>
-
   <default>
     <default class="shelf_arm">
       <joint type="slide" armature="0.05" damping="1"/>
@@ -56,27 +41,8 @@
         </default>
       </default>
     </default>
-    <default class="world">
-      <geom contype="1" conaffinity="0" friction="0.6 0.005 0.0001"/>
-    </default>
-    <!-- Every can weighs 100 g whatever its size: RDDL has no masses, and a fixed load keeps the
-         arm's servos as accurate with a wide can as with a narrow one. -->
-    <default class="can">
-      <geom type="cylinder" contype="2" conaffinity="7" condim="4" mass="0.1" material="can"
-        friction="0.6 0.005 0.0001"/>
-    </default>
   </default>
-
   <worldbody>
-    <light name="key" pos="0.6 -1.2 1.8" dir="-0.3 0.6 -1" directional="true" castshadow="false"
-      diffuse="0.6 0.6 0.6"/>
-    <light name="fill" pos="-0.8 -0.5 1.5" dir="0.4 0.3 -1" directional="true" castshadow="false"
-      diffuse="0.3 0.3 0.3"/>
-    <geom name="floor" class="world" type="plane" size="0 0 0.05" material="floor"/>
-
-    <camera name="front_three_quarter" pos="1.1 -1.1 1.0" xyaxes="0.707 0.707 0 -0.33 0.33 0.88"/>
-    <camera name="into_shelves" pos="0 -1.3 0.55" xyaxes="1 0 0 0 0.26 0.97"/>
-
     <body name="gantry" childclass="shelf_arm">
       <geom name="rail" class="visual" size="0.45 0.03 0.01" pos="0 -0.45 0.01" material="steel"/>
       <body name="carriage_x" gravcomp="1">
@@ -119,6 +85,7 @@
       </body>
     </body>
   </worldbody>
+
 
   <tendon>
     <!-- The gripper's opening: the mean of the two pads' travel. -->

@@ -1,0 +1,24 @@
+"""The arms that can execute a plan: a family behind one protocol (base.py), a .py beside each arm's .xml."""
+
+from __future__ import annotations
+
+from tamp_mj.arms.base import Arm
+
+ARMS = ("gantry", "jaco")
+"""Every arm's name, as `arm=` takes it."""
+
+DEFAULT_ARM = "gantry"
+"""The arm a scene gets unless told otherwise."""
+
+
+def get_arm(name: str) -> Arm:
+    """The arm called `name`; ValueError naming the choices for any other."""
+    if name == "gantry":
+        from tamp_mj.arms.gantry import Gantry
+
+        return Gantry()
+    if name == "jaco":
+        from tamp_mj.arms.jaco import Jaco
+
+        return Jaco()
+    raise ValueError(f"arm: unknown arm {name!r}; choose one of {', '.join(ARMS)}")

@@ -1,0 +1,110 @@
+"""The protocol every arm speaks: the scene builds it in, the executor drives it, the abstraction reads it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+import mujoco
+import numpy as np
+
+from tamp_mj.layout import Layout
+from tamp_mj.problem import Problem
+from tamp_mj.symbolic_state import SymbolicState
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One RDDL primitive, as the executor asks an arm to enact it.
+
+    kind: 'move' (x, then y), 'extend', 'retract', 'change-shelf', 'pick-up', 'put-down',
+    'close-on-air' (a sampled failed pick-up of `can`) or 'hold' (a step the domain did not apply)."""
+
+    kind: str
+    can: str | None = None
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A stretch of motion: the actuators' set-points pass through `points` (one row per set-point,
+    one column per actuator) in order, and the executor waits for the arm to settle at the last.
+
+    `release` is the can whose grasp weld is switched off before the segment starts; `grasp` the can
+    whose weld is switched on after it settles, if the arm's grip touches it then. `memory`, if given,
+    is written into `data.userdata` once the segment has settled: what the arm must remember about the
+    step to read its pose back (the Jaco's reach ahead of the RDDL tip while it holds a can)."""
+
+    points: np.ndarray
+    release: str | None = None
+    grasp: str | None = None
+    memory: tuple[float, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Refusal:
+    """A step the arm cannot do, found before anything is sent: what went wrong and the fluent it breaks."""
+
+    outcome: str
+    """'unreachable', 'IK failed', 'joint limit', 'collision with board s2', ..."""
+    fluent: str
+
+
+@dataclass(frozen=True)
+class ArmPose:
+    """What the arm's pose says about the RDDL arm: its x and tip y in RDDL units, and the height (m)
+    of the board top it works at."""
+
+    x: float
+    y: float
+    board: float
+
+
+class Rig(Protocol):
+    """An arm compiled into one scene: the indices it needs and what it does with them."""
+
+    hand: int
+    """The body a grasp weld ties a can to."""
+
+    grip_geoms: tuple[int, ...]
+    """The geoms that may touch the can they grasp."""
+
+    dofs: np.ndarray
+    """The arm's degrees of freedom (velocity indices), for the settle test."""
+
+    speeds: np.ndarray
+    """Mean speed of each actuator's set-point along a segment (m/s or rad/s)."""
+
+    def home(self, data: mujoco.MjData, state: SymbolicState) -> np.ndarray:
+        """Writes the arm's joints for `state` into `data.qpos` and returns the actuators' set-points there."""
+
+    def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray) -> Sequence[Segment] | Refusal:
+        """The segments that take the arm from `before` (set-points `ctrl`) to `after`, or why it cannot."""
+
+    def pose(self, data: mujoco.MjData) -> ArmPose:
+        """The RDDL arm that the physical arm shows."""
+
+    def grips(self, can_geom: int, touching: set[frozenset[int]]) -> bool:
+        """Whether the grip touches a can from both sides, so that closing on it holds it."""
+
+    def settled(self, data: mujoco.MjData, ctrl: np.ndarray) -> bool:
+        """Whether every servoed joint is at its set-point and the arm is still."""
+
+
+class Arm(Protocol):
+    """An arm family member: how it limits, lays out and builds a scene, and binds to the compiled model."""
+
+    name: str
+    hand_body: str
+    """The full name of the body a grasp weld ties a can to."""
+
+    def check_limits(self, problem: Problem) -> None:
+        """InstanceError naming the file, the fluent and the reason if this arm cannot realise `problem`."""
+
+    def make_layout(self, problem: Problem) -> Layout:
+        """The metric geometry this arm needs: its scale, board pitch and can radii."""
+
+    def build(self, spec: mujoco.MjSpec, layout: Layout) -> None:
+        """Adds the arm, sized for `layout`, to the scene's spec."""
+
+    def bind(self, model: mujoco.MjModel, layout: Layout) -> Rig:
+        """The arm as compiled into `model`."""
