@@ -24,12 +24,13 @@ from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
 from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
+from tamp_mj.arms import ARMS, DEFAULT_ARM  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 USAGE = (
     "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-guided|jaxplan-paper] "
     f"[domain={'|'.join(DOMAINS)}|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
-    "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
+    "[on_mismatch=continue|stop] [arm=gantry|jaco] [KEY=VALUE planner options]"
 )
 
 MAX_SEED = 2**32 - 1
@@ -44,6 +45,7 @@ RUN_OPTIONS: dict[str, Option] = {
     "out": text("the output directory (default out); a finished run replaces the previous run's files there"),
     "replan": integer("replan every K steps from the state physics reads back (default: plan once)", minimum=1),
     "on_mismatch": choice("what a disagreement of the mirror does (default continue)", "continue", "stop"),
+    "arm": choice(f"the arm that executes the plan (default {DEFAULT_ARM})", *ARMS),
 }
 """The run's own options, typed and checked as planners' options are (tamp_mj.planners.options)."""
 
@@ -60,6 +62,7 @@ class Options:
     out: Path = Path("out")
     replan: int | None = None
     stop_at_mismatch: bool = False
+    arm: str = DEFAULT_ARM
     planner_options: dict[str, Any] = field(default_factory=dict)
 
 
@@ -88,6 +91,7 @@ def parse_args(argv: Sequence[str]) -> Options:
         out=Path(out),
         replan=replan,
         stop_at_mismatch=mismatch == "stop",
+        arm=_run_option(values, "arm", DEFAULT_ARM),
         planner_options=_planner_options(plan, planner_options),
     )
 
@@ -201,7 +205,7 @@ def execute(options: Options, log=print) -> RunResult:
     executed so far are kept for the summary and report.json."""
     problem = load_problem(options.instance, options.domain)
     planner = get_planner(options.plan)
-    scene = build_scene(problem)
+    scene = build_scene(problem, options.arm)
     recorder = None
     if options.render:
         from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
@@ -306,6 +310,7 @@ def report(result: RunResult) -> dict[str, Any]:
         "instance_name": result.problem.name,
         "domain": str(result.problem.domain_path),
         "planner": o.plan,
+        "arm": o.arm,
         "seed": o.seed,
         "replan": o.replan,
         "planner_options": o.planner_options,

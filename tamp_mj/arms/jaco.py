@@ -51,6 +51,11 @@ HOME_JOINTS = np.array([2.85, 3.16, 5.71, -2.56, 2.15, -0.17])
 GRIP_OPEN, GRIP_CLOSED = 0.15, 1.35
 """The fingers' joint range (rad): open, and closed as far as they go (on a can they stop on it)."""
 
+GRIP_AROUND = 0.9
+"""The fingers' opening (rad) around a can, coming down onto it and letting it go: on a can of the
+paper's size they stop at about 1.18, so this clears it by a centimetre or two without reaching far
+into the footprints beside it, as the fully open hand (GRIP_OPEN) would."""
+
 LIFT_SPEED = 0.15
 JOINT_SPEED = 0.6
 RAIL_SPEED = 0.25
@@ -228,7 +233,7 @@ def _actuators(spec: mujoco.MjSpec) -> None:
     """Position servos on the rail, the lift and the six arm joints; one force-limited grip on the fingers' tendon."""
     gains = {"rail": (4000, 600, 300), "lift": (4000, 600, 300)}
     for i, j in enumerate(ARM_JOINTS):
-        gains[j] = (600, 60, 60) if i < 3 else (200, 20, 20)
+        gains[j] = (2000, 200, 80) if i < 3 else (800, 80, 30)
     for name, (kp, kv, force) in gains.items():
         actuator = spec.add_actuator(name=PREFIX + name, target=PREFIX + name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_position(kp=kp, kv=kv)

@@ -26,6 +26,10 @@ CLEARANCE = 0.004
 """Metres the arm and the held can keep from every board and every can but the grasped one, at every
 waypoint, by the predicted places of the cans: checked before anything is sent."""
 
+SIDE_CLEAR = 0.12
+"""Metres past the rack's side edge to which the hand moves before the lift changes shelf: the elbow,
+some 0.3 m to the +x side of the hand, is then beside the boards instead of over them."""
+
 FLUENT_OF = {"move": "x_position_a", "extend": "y_position_a", "retract": "y_position_a"}
 
 
@@ -38,10 +42,10 @@ class _Planner:
     """Builds one step's segments from the arm's current set-points, each waypoint solved and checked."""
 
     def __init__(self, rig: "JacoRig", before: SymbolicState, ctrl: np.ndarray) -> None:
-        from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, GRIP_OPEN
+        from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_AROUND, GRIP_CLOSED, GRIP_OPEN
 
         self.rig, self.layout, self.before = rig, rig.layout, before
-        self.open, self.closed = GRIP_OPEN, GRIP_CLOSED
+        self.open, self.around, self.closed = GRIP_OPEN, GRIP_AROUND, GRIP_CLOSED
         self.joint_act = [rig.act[j] for j in ARM_JOINTS]
         self.joints = ctrl[self.joint_act].copy()
         self.rail, self.lift, self.grip = (float(ctrl[rig.act[n]]) for n in ("rail", "lift", "grip"))
@@ -54,11 +58,11 @@ class _Planner:
         kind, can, before = primitive.kind, primitive.can, self.before
         try:
             if kind == "hold":
-                return [self._still()]
+                return [self._still("y_position_a")]
             if kind == "close-on-air":
-                return [self._still(grip=self.closed), self._still(grip=self.open)]
+                return [self._still(f"holding({can})", grip=self.closed), self._still(f"holding({can})", grip=self.open)]
             if kind == "change-shelf":
-                return [self._lift(after.working_shelf)]
+                return self._change_shelf(after.working_shelf)
             if kind in ("move", "extend", "retract"):
                 height = GRASP_HEIGHT + (RAISE if before.held_can is None else CARRY)
                 reach = held_reach(self.layout, before)
@@ -75,6 +79,17 @@ class _Planner:
             return refused.refusal
         raise ValueError(f"the Jaco has no motion for {kind!r}")
 
+    def _change_shelf(self, shelf: str) -> list[Segment]:
+        """Beside the rack, on the lift: the elbow swings over the shelves even in the safe position, so the
+        hand first moves along the front to SIDE_CLEAR past the rack's side, rides the lift, and comes back."""
+        fluent = f"working-shelf({shelf})"
+        start = self._pinch()
+        aside = start.copy()
+        aside[0] = 0.5 * self.layout.shelf_width + SIDE_CLEAR
+        back = start.copy()
+        back[2] += self.layout.board_tops[shelf] - self.layout.board_tops[self.before.working_shelf]
+        return [self._line(aside, fluent), self._lift(shelf), self._line(back, fluent)]
+
     def _pick_up(self, can: str, after: SymbolicState) -> list[Segment]:
         """Over the can with the hand raised and open, down around it, close, lift, and centre it on the arm."""
         layout, before = self.layout, self.before
@@ -85,7 +100,8 @@ class _Planner:
         over = np.array([centre[0], centre[1], board + GRASP_HEIGHT + RAISE])
         down = over.copy()
         down[2] = board + GRASP_HEIGHT
-        segments = [self._line(over, fluent), self._line(down, fluent), self._still(grip=self.closed, grasp=can)]
+        segments = [self._line(over, fluent), self._still(fluent, grip=self.around), self._line(down, fluent),
+                    self._still(fluent, grip=self.closed, grasp=can)]
         self.held = can
         reach = held_reach(layout, after)
         lifted = down.copy()
@@ -104,18 +120,20 @@ class _Planner:
         down[2] -= CARRY
         segments = [self._line(down, fluent)]
         self.held = None
-        segments.append(self._still(grip=self.open, release=can))
+        segments.append(self._still(fluent, grip=self.around, release=can))
         raised = down.copy()
         raised[2] += RAISE
         tip = pinch_target(layout, after, GRASP_HEIGHT + RAISE)
-        segments += [self._line(raised, fluent), self._line(tip, fluent, memory=(0.0,))]
+        segments += [self._line(raised, fluent), self._line(tip, fluent, memory=(0.0,)), self._still(fluent, grip=self.open)]
         return segments
 
     # -- segments ------------------------------------------------------------------------
 
-    def _still(self, grip: float | None = None, release: str | None = None, grasp: str | None = None) -> Segment:
+    def _still(self, fluent: str, grip: float | None = None, release: str | None = None, grasp: str | None = None) -> Segment:
+        """The fingers to `grip` where the arm is, checked there."""
         if grip is not None:
             self.grip = grip
+            self._check(fluent)
         return Segment(self._row()[None, :], release=release, grasp=grasp)
 
     def _lift(self, shelf: str) -> Segment:
