@@ -23,13 +23,13 @@ from tamp_mj.arms.base import ArmPose, Primitive, Refusal, Segment
 from tamp_mj.arms.jaco_ik import PoseIK
 from tamp_mj.arms.jaco_layout import (
     GRASP_HEIGHT,
-    RAIL_OFFSET,
     RAISE,
     SHOULDER_HEIGHT,
     carriage_y,
     check_jaco_limits,
     make_jaco_layout,
     pinch_target,
+    rail_offset,
 )
 from tamp_mj.layout import Layout
 from tamp_mj.problem import Problem
@@ -46,15 +46,16 @@ MOUNT_QUAT = (0.5 ** 0.5, -(0.5 ** 0.5), 0.0, 0.0)
 """The base's axis turned from up to +y, towards the shelves."""
 
 HOME_JOINTS = np.array([2.85, 3.16, 5.71, -2.56, 2.15, -0.17])
-"""A posture with the hand down and the elbow out to the side, from which every IK solution is continued."""
+"""The posture with the hand down, the elbow out to the side, with the pinch site HOME_AHEAD ahead of
+the carriage: every IK solution is continued from it, so all stay on its branch."""
+
+HOME_AHEAD = 0.45
+"""Metres ahead of the carriage of the pinch site in HOME_JOINTS."""
 
 GRIP_OPEN, GRIP_CLOSED = 0.15, 1.35
 """The fingers' joint range (rad): open, and closed as far as they go (on a can they stop on it)."""
 
-GRIP_AROUND = 0.9
-"""The fingers' opening (rad) around a can, coming down onto it and letting it go: on a can of the
-paper's size they stop at about 1.18, so this clears it by a centimetre or two without reaching far
-into the footprints beside it, as the fully open hand (GRIP_OPEN) would."""
+
 
 LIFT_SPEED = 0.15
 JOINT_SPEED = 0.6
@@ -139,13 +140,20 @@ class JacoRig:
     def home(self, data: mujoco.MjData, state: SymbolicState) -> np.ndarray:
         """The pinch site over the state's tip, raised, fingers open; the posture solved by IK."""
         target = pinch_target(self.layout, state, GRASP_HEIGHT + RAISE)
-        rail, lift = self._base(target, state.working_shelf)
-        data.qpos[self.rail], data.qpos[self.lift] = rail, lift
-        solved = self.ik.solve(target, rail, lift, HOME_JOINTS)
-        if solved is None:
-            raise RuntimeError(f"the Jaco cannot reach its home pose {target.round(3).tolist()}")
-        data.qpos[self.arm_qpos] = solved
-        return self._ctrl(rail, lift, solved, GRIP_OPEN)
+        lift = float(self.layout.board_tops[state.working_shelf])
+        start = np.array([target[0], carriage_y(self.layout) + HOME_AHEAD, target[2]])
+        joints = HOME_JOINTS
+        # Walked there from HOME_JOINTS' pose, a centimetre at a time, so the solution is on its branch.
+        count = max(1, int(np.ceil(np.linalg.norm(target - start) / 0.01)))
+        for i in range(count + 1):
+            point = start + (target - start) * i / count
+            rail = float(point[0] + rail_offset(self.layout, float(point[1])))
+            solved = self.ik.solve(point, rail, lift, joints)
+            if solved is None:
+                raise RuntimeError(f"the Jaco cannot reach its home pose {target.round(3).tolist()}")
+            joints = solved
+        data.qpos[self.rail], data.qpos[self.lift], data.qpos[self.arm_qpos] = rail, lift, joints
+        return self._ctrl(rail, lift, joints, GRIP_OPEN)
 
     def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray) -> Sequence[Segment] | Refusal:
         """Cartesian waypoints of the pinch site for the primitive, solved by IK and checked before sending."""
@@ -174,10 +182,6 @@ class JacoRig:
 
     # -- helpers for jaco_motion -------------------------------------------------------------
 
-    def _base(self, target: np.ndarray, shelf: str) -> tuple[float, float]:
-        """The rail's and the lift's set-points for a pinch target over `shelf`."""
-        return float(target[0] + RAIL_OFFSET), float(self.layout.board_tops[shelf])
-
     def _ctrl(self, rail: float, lift: float, joints: np.ndarray, grip: float) -> np.ndarray:
         ctrl = np.zeros(self.model.nu)
         ctrl[self.act["rail"]], ctrl[self.act["lift"]], ctrl[self.act["grip"]] = rail, lift, grip
@@ -192,7 +196,7 @@ def _carriage(spec: mujoco.MjSpec, layout: Layout) -> mujoco.MjsBody:
                   pos=[0, 0, 0.01], contype=0, conaffinity=0, group=2, rgba=[0.55, 0.57, 0.6, 1])
     x = base.add_body(name=PREFIX + "carriage", gravcomp=1)
     x.add_joint(name=PREFIX + "rail", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0],
-                range=[-0.5 * layout.shelf_width - 0.5, 0.5 * layout.shelf_width + 0.5], armature=0.1, damping=5)
+                range=[-0.5 * layout.shelf_width - 0.1, 0.5 * layout.shelf_width + 0.7], armature=0.1, damping=5)
     x.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.06, 0.06, 0.02], pos=[0, 0, 0.03], contype=0, conaffinity=0,
                group=2, rgba=[0.55, 0.57, 0.6, 1], mass=5)
     top = max(layout.board_tops.values()) + SHOULDER_HEIGHT

@@ -9,17 +9,20 @@ from tamp_mj.layout import BOARD_THICKNESS, BOTTOM_BOARD_TOP, CAN_HEIGHT, LIFT, 
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
-REACH_NEAR, REACH_FAR = 0.37, 0.90
+REACH_NEAR, REACH_FAR = 0.07, 0.91
 """The band of the pinch site's y ahead of the carriage (m) over which the hand-down IK solves without
-changing branch, at RAIL_OFFSET and SHOULDER_HEIGHT (measured: 0.35 to 0.925)."""
+changing branch, with the rail at rail_offset and the shoulder SHOULDER_HEIGHT over the board
+(measured: 0.05 to 0.925)."""
 
 REACH_SPAN = REACH_FAR - REACH_NEAR
 
 MAX_SCALE = 0.05
 """The Jaco never works at a larger scale than the gantry's: 5 cm per unit."""
 
-RAIL_OFFSET = 0.2
-"""The rail's carriage stands this far (m) to the +x side of the pinch site: the elbow swings out there."""
+RAIL_OFFSETS = ((0.05, 0.28), (0.45, 0.20))
+"""(pinch site's y ahead of the carriage, the carriage's x offset to the +x side of the pinch site), in
+metres: interpolated between, constant beyond. Close in, the carriage stands further aside so that the
+folded arm keeps one branch; from 0.45 m on, 0.2 m keeps the stretched arm off its wrist limits."""
 
 SHOULDER_HEIGHT = 0.36
 """The shoulder's height (m) above the working board's top: the upper arm and forearm swing in a slab
@@ -74,6 +77,12 @@ def check_jaco_limits(problem: Problem) -> None:
                 f"{problem.bounds.y1 - problem.safe_y:g} units from the safe position to the back edge fit its reach) "
                 f"a can needs at least {need:.2f} units",
             )
+
+
+def rail_offset(layout: Layout, pinch_y: float) -> float:
+    """How far (m) to the +x side of the pinch site the carriage stands when the pinch site is at `pinch_y`."""
+    (near, wide), (far, narrow) = RAIL_OFFSETS
+    return float(np.interp(pinch_y - carriage_y(layout), (near, far), (wide, narrow)))
 
 
 def carriage_y(layout: Layout) -> float:

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from tamp_mj.arms.base import Primitive, Refusal, Segment
-from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, RAIL_OFFSET, held_reach, pinch_target
+from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, held_reach, pinch_target, rail_offset
 from tamp_mj.layout import CAN_HEIGHT, can_position
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -22,13 +22,18 @@ STEP = 0.01
 LIFT_STEP = 0.02
 """Metres between two checked poses of a change-shelf's lift motion."""
 
-CLEARANCE = 0.004
+CLEARANCE = 0.003
 """Metres the arm and the held can keep from every board and every can but the grasped one, at every
-waypoint, by the predicted places of the cans: checked before anything is sent."""
+waypoint, by the predicted places of the cans: checked before anything is sent. A can stands to within
+0.2 mm of its predicted place, the arm's servos track their set-points to about a millimetre."""
 
-SIDE_CLEAR = 0.12
+FINGER_SLACK = 0.0015
+"""Metres of air between the fingers and the can they come down around or let go of: the fingers
+open only this far, so that they reach as little as they can into the footprints beside the can."""
+
+SIDE_CLEAR = 0.22
 """Metres past the rack's side edge to which the hand moves before the lift changes shelf: the elbow,
-some 0.3 m to the +x side of the hand, is then beside the boards instead of over them."""
+up to 0.12 m to the -x side of the hand in the safe position, is then beside the boards, not over them."""
 
 FLUENT_OF = {"move": "x_position_a", "extend": "y_position_a", "retract": "y_position_a"}
 
@@ -42,10 +47,10 @@ class _Planner:
     """Builds one step's segments from the arm's current set-points, each waypoint solved and checked."""
 
     def __init__(self, rig: "JacoRig", before: SymbolicState, ctrl: np.ndarray) -> None:
-        from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_AROUND, GRIP_CLOSED, GRIP_OPEN
+        from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, GRIP_OPEN
 
         self.rig, self.layout, self.before = rig, rig.layout, before
-        self.open, self.around, self.closed = GRIP_OPEN, GRIP_AROUND, GRIP_CLOSED
+        self.open, self.closed = GRIP_OPEN, GRIP_CLOSED
         self.joint_act = [rig.act[j] for j in ARM_JOINTS]
         self.joints = ctrl[self.joint_act].copy()
         self.rail, self.lift, self.grip = (float(ctrl[rig.act[n]]) for n in ("rail", "lift", "grip"))
@@ -80,9 +85,15 @@ class _Planner:
         raise ValueError(f"the Jaco has no motion for {kind!r}")
 
     def _change_shelf(self, shelf: str) -> list[Segment]:
-        """Beside the rack, on the lift: the elbow swings over the shelves even in the safe position, so the
-        hand first moves along the front to SIDE_CLEAR past the rack's side, rides the lift, and comes back."""
+        """On the lift in the safe position; where that brings the arm too near a board (an elbow over the
+        shelves when the safe position is close to them), beside the rack instead: the hand first moves
+        along the front to SIDE_CLEAR past the rack's side, rides the lift there, and comes back."""
         fluent = f"working-shelf({shelf})"
+        lift = self.lift
+        try:
+            return [self._lift(shelf)]
+        except _Refused:
+            self.lift = lift
         start = self._pinch()
         aside = start.copy()
         aside[0] = 0.5 * self.layout.shelf_width + SIDE_CLEAR
@@ -100,7 +111,8 @@ class _Planner:
         over = np.array([centre[0], centre[1], board + GRASP_HEIGHT + RAISE])
         down = over.copy()
         down[2] = board + GRASP_HEIGHT
-        segments = [self._line(over, fluent), self._still(fluent, grip=self.around), self._line(down, fluent),
+        around = self.checker.around_grip(self.rail, self.lift, self.joints, can)
+        segments = [self._line(over, fluent), self._still(fluent, grip=around), self._line(down, fluent),
                     self._still(fluent, grip=self.closed, grasp=can)]
         self.held = can
         reach = held_reach(layout, after)
@@ -120,7 +132,8 @@ class _Planner:
         down[2] -= CARRY
         segments = [self._line(down, fluent)]
         self.held = None
-        segments.append(self._still(fluent, grip=self.around, release=can))
+        around = self.checker.around_grip(self.rail, self.lift, self.joints, can)
+        segments.append(self._still(fluent, grip=around, release=can))
         raised = down.copy()
         raised[2] += RAISE
         tip = pinch_target(layout, after, GRASP_HEIGHT + RAISE)
@@ -154,7 +167,7 @@ class _Planner:
         rows = []
         for i in range(1, count + 1):
             target = start + (goal - start) * i / count
-            rail = float(target[0] + RAIL_OFFSET)
+            rail = float(target[0] + rail_offset(self.layout, float(target[1])))
             solved = self.rig.ik.solve(target, rail, self.lift, self.joints)
             if solved is None:
                 raise _Refused(Refusal("IK failed" if self._reachable(target) else "unreachable", fluent))
@@ -209,6 +222,29 @@ class Clearance:
         self.names = {g: f"can {c}" for c, g in self.can_geom.items()} | {g: f"board {s}" for g, s in self.board.items()}
         self.arm_qpos = rig.arm_qpos
         self.fingers = [int(model.jnt_qposadr[model.joint(f"{PREFIX}hand/{f}").id]) for f in FINGERS]
+        self.openings: dict[float, float] = {}
+
+    def around_grip(self, rail: float, lift: float, joints: np.ndarray, can: str) -> float:
+        """The fingers' opening (rad) that clears `can` by FINGER_SLACK, with the hand around it: found by
+        bisection between the open hand and the closed one; the same for every can of one radius."""
+        from tamp_mj.arms.jaco import GRIP_CLOSED, GRIP_OPEN
+
+        radius = round(float(self.rig.layout.can_radii[can]), 9)
+        if radius in self.openings:
+            return self.openings[radius]
+        model, data = self.model, self.data
+        self._place(rail, lift, joints)
+        address, geom = self.can_qpos[can], self.can_geom[can]
+        data.qpos[address : address + 7] = [*(data.site_xpos[self.rig.pinch] - [0.0, 0.0, GRASP_HEIGHT - 0.5 * CAN_HEIGHT]), 1, 0, 0, 0]
+        free, touching = GRIP_OPEN, GRIP_CLOSED
+        for _ in range(14):
+            middle = 0.5 * (free + touching)
+            data.qpos[self.fingers] = middle
+            mujoco.mj_kinematics(model, data)
+            gap = min(mujoco.mj_geomDistance(model, data, g, geom, 0.05, None) for g in self.rig.grip_geoms)
+            free, touching = (middle, touching) if gap > FINGER_SLACK else (free, middle)
+        self.openings[radius] = free
+        return free
 
     def _place(self, rail: float, lift: float, joints: np.ndarray, grip: float | None = None) -> None:
         data = self.data
