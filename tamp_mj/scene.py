@@ -16,6 +16,9 @@ from tamp_mj.problem import Problem
 
 BASE_MODEL = Path(__file__).resolve().parent.parent / "models" / "rack.xml"
 
+JACO_POST_SETBACK = 0.08
+"""Metres the Jaco's rack's posts stand out from the boards' corners, clear of its hand (9 cm across)."""
+
 CAMERA_SETBACK = 0.2
 """The overview cameras frame the rack from this far (m) in front of the safe position."""
 
@@ -82,7 +85,9 @@ def build_scene(problem: Problem, arm: str = DEFAULT_ARM) -> Scene:
 def _add_shelves(spec: mujoco.MjSpec, layout: Layout, arm: str) -> None:
     """One board per shelf, bottom-up in instance order, held by corner posts.
 
-    The Jaco's elbow swings out beside the rack, so its rack stands on its back posts only."""
+    The Jaco's elbow swings out beside the rack, so its rack stands on its back posts only, and those
+    stand JACO_POST_SETBACK out from the boards' corners: the hand, wider than a can's footprint, reaches
+    past the shelf's edges over a can in a corner."""
     frame = spec.worldbody.add_body(name="shelf_frame")
     half_x, half_y = 0.5 * layout.shelf_width, 0.5 * layout.shelf_depth
     for shelf, top in layout.board_tops.items():
@@ -93,11 +98,12 @@ def _add_shelves(spec: mujoco.MjSpec, layout: Layout, arm: str) -> None:
         )
     height = layout.top
     rows = (1,) if arm == "jaco" else (0, 1)
+    setback = JACO_POST_SETBACK if arm == "jaco" else 0.0
     for i, (x, y) in enumerate((sx, sy) for sx in (-1, 1) for sy in rows):
         frame.add_geom(
             name=f"post_{i}", default=spec.find_default("world"), type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[0.5 * POST_SIZE, 0.5 * POST_SIZE, 0.5 * height],
-            pos=[x * (half_x + 0.5 * POST_SIZE), y * layout.shelf_depth + (0.5 - y) * POST_SIZE, 0.5 * height],
+            pos=[x * (half_x + 0.5 * POST_SIZE + setback), y * (layout.shelf_depth + setback) + (0.5 - y) * POST_SIZE, 0.5 * height],
             material="wood",
         )
 

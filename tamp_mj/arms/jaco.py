@@ -53,7 +53,12 @@ HOME_AHEAD = 0.45
 """Metres ahead of the carriage of the pinch site in HOME_JOINTS."""
 
 GRIP_OPEN, GRIP_CLOSED = 0.15, 1.35
-"""The fingers' joint range (rad): open, and closed as far as they go (on a can they stop on it)."""
+"""The fingers' joint range (rad): open, and closed as far as they go."""
+
+SQUEEZE = 0.1
+"""Radians past the angle at which a finger touches a can that its servo aims at when closing on it: each
+finger presses with its own servo, so the three press alike and the closing hand does not push the can
+aside (one grip on all three fingers pushed it towards the lone thumb by up to 6 mm)."""
 
 
 
@@ -112,17 +117,19 @@ class JacoRig:
         names = ["rail", "lift", *ARM_JOINTS, *(f"hand/{f}" for f in FINGERS)]
         self.dofs = np.array([model.jnt_dofadr[joint(PREFIX + n)] for n in names])
         self.servo_qpos = np.array([model.jnt_qposadr[joint(PREFIX + n)] for n in ("rail", "lift", *ARM_JOINTS)])
-        self.act = {n: model.actuator(PREFIX + n).id for n in ("rail", "lift", *ARM_JOINTS, "grip")}
+        self.act = {n: model.actuator(PREFIX + n).id for n in ("rail", "lift", *ARM_JOINTS)}
+        self.finger_act = np.array([model.actuator(f"{PREFIX}hand/{f}").id for f in FINGERS])
         self.servo_act = np.array([self.act[n] for n in ("rail", "lift", *ARM_JOINTS)])
         self.speeds = np.full(model.nu, JOINT_SPEED)
         self.speeds[[self.act["rail"]]] = RAIL_SPEED
         self.speeds[[self.act["lift"]]] = LIFT_SPEED
-        self.speeds[[self.act["grip"]]] = GRIP_SPEED
+        self.speeds[self.finger_act] = GRIP_SPEED
         self.hand = model.body(PREFIX + "hand/hand").id
         self.pinch = model.site(PREFIX + "hand/pinchsite").id
         fingers = [f"{PREFIX}hand/finger_{k}_{i}" for i in (1, 2, 3) for k in ("knuckle", "tip")]
         self.grip_geoms = tuple(model.geom(g + "_collision").id for g in fingers)
         self._thumb = set(self.grip_geoms[:2])
+        self.finger_geoms = tuple(self.grip_geoms[2 * i : 2 * i + 2] for i in range(3))
         self.ik = PoseIK(model, self.pinch, self.arm_qpos, [model.jnt_dofadr[joint(PREFIX + j)] for j in ARM_JOINTS])
         self._clearance = None
 
@@ -182,9 +189,9 @@ class JacoRig:
 
     # -- helpers for jaco_motion -------------------------------------------------------------
 
-    def _ctrl(self, rail: float, lift: float, joints: np.ndarray, grip: float) -> np.ndarray:
+    def _ctrl(self, rail: float, lift: float, joints: np.ndarray, grip: float | np.ndarray) -> np.ndarray:
         ctrl = np.zeros(self.model.nu)
-        ctrl[self.act["rail"]], ctrl[self.act["lift"]], ctrl[self.act["grip"]] = rail, lift, grip
+        ctrl[self.act["rail"]], ctrl[self.act["lift"]], ctrl[self.finger_act] = rail, lift, grip
         ctrl[[self.act[j] for j in ARM_JOINTS]] = joints
         return ctrl
 
@@ -234,7 +241,7 @@ def _menagerie_classes(spec: mujoco.MjSpec) -> None:
 
 
 def _actuators(spec: mujoco.MjSpec) -> None:
-    """Position servos on the rail, the lift and the six arm joints; one force-limited grip on the fingers' tendon."""
+    """Position servos on the rail, the lift, the six arm joints and each finger (force-limited)."""
     gains = {"rail": (4000, 600, 300), "lift": (4000, 600, 300)}
     for i, j in enumerate(ARM_JOINTS):
         gains[j] = (2000, 200, 80) if i < 3 else (800, 80, 30)
@@ -243,10 +250,9 @@ def _actuators(spec: mujoco.MjSpec) -> None:
         actuator.set_to_position(kp=kp, kv=kv)
         actuator.forcerange = [-force, force]
         actuator.forcelimited = True
-    tendon = spec.add_tendon(name=PREFIX + "grip")
     for finger in FINGERS:
-        tendon.wrap_joint(f"{PREFIX}hand/{finger}", 1.0 / 3.0)
-    grip = spec.add_actuator(name=PREFIX + "grip", target=PREFIX + "grip", trntype=mujoco.mjtTrn.mjTRN_TENDON)
-    grip.set_to_position(kp=20, kv=1)
-    grip.forcerange = [-3, 3]
-    grip.forcelimited = True
+        name = f"{PREFIX}hand/{finger}"
+        actuator = spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_position(kp=5, kv=0.3)
+        actuator.forcerange = [-1, 1]
+        actuator.forcelimited = True

@@ -50,10 +50,11 @@ class _Planner:
         from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, GRIP_OPEN
 
         self.rig, self.layout, self.before = rig, rig.layout, before
-        self.open, self.closed = GRIP_OPEN, GRIP_CLOSED
+        self.open, self.closed = np.full(3, GRIP_OPEN), np.full(3, GRIP_CLOSED)
         self.joint_act = [rig.act[j] for j in ARM_JOINTS]
         self.joints = ctrl[self.joint_act].copy()
-        self.rail, self.lift, self.grip = (float(ctrl[rig.act[n]]) for n in ("rail", "lift", "grip"))
+        self.rail, self.lift = (float(ctrl[rig.act[n]]) for n in ("rail", "lift"))
+        self.grip = ctrl[rig.finger_act].copy()
         self.ctrl = ctrl.copy()
         self.held = before.held_can
         self.ignored: str | None = None
@@ -74,8 +75,8 @@ class _Planner:
                 start = pinch_target(self.layout, before, height, reach)
                 end = pinch_target(self.layout, after, height, reach)
                 corner = np.array([end[0], start[1], start[2]])
-                fluent = FLUENT_OF[kind]
-                return [self._line(corner, fluent), self._line(end, "y_position_a")]
+                segments = [self._line(corner, FLUENT_OF[kind])] if abs(corner[0] - start[0]) > 1e-9 else []
+                return segments + [self._line(end, "y_position_a")]
             if kind == "pick-up":
                 return self._pick_up(can, after)
             if kind == "put-down":
@@ -111,9 +112,9 @@ class _Planner:
         over = np.array([centre[0], centre[1], board + GRASP_HEIGHT + RAISE])
         down = over.copy()
         down[2] = board + GRASP_HEIGHT
-        around = self.checker.around_grip(self.rail, self.lift, self.joints, can)
+        around, closed = self.checker.finger_angles(self.rail, self.lift, self.joints, can)
         segments = [self._line(over, fluent), self._still(fluent, grip=around), self._line(down, fluent),
-                    self._still(fluent, grip=self.closed, grasp=can)]
+                    self._still(fluent, grip=closed, grasp=can)]
         self.held = can
         reach = held_reach(layout, after)
         lifted = down.copy()
@@ -132,7 +133,7 @@ class _Planner:
         down[2] -= CARRY
         segments = [self._line(down, fluent)]
         self.held = None
-        around = self.checker.around_grip(self.rail, self.lift, self.joints, can)
+        around, _ = self.checker.finger_angles(self.rail, self.lift, self.joints, can)
         segments.append(self._still(fluent, grip=around, release=can))
         raised = down.copy()
         raised[2] += RAISE
@@ -142,7 +143,7 @@ class _Planner:
 
     # -- segments ------------------------------------------------------------------------
 
-    def _still(self, fluent: str, grip: float | None = None, release: str | None = None, grasp: str | None = None) -> Segment:
+    def _still(self, fluent: str, grip: np.ndarray | None = None, release: str | None = None, grasp: str | None = None) -> Segment:
         """The fingers to `grip` where the arm is, checked there."""
         if grip is not None:
             self.grip = grip
@@ -195,7 +196,7 @@ class _Planner:
     def _row(self) -> np.ndarray:
         row = self.ctrl.copy()
         row[self.joint_act] = self.joints
-        row[self.rig.act["rail"]], row[self.rig.act["lift"]], row[self.rig.act["grip"]] = self.rail, self.lift, self.grip
+        row[self.rig.act["rail"]], row[self.rig.act["lift"]], row[self.rig.finger_act] = self.rail, self.lift, self.grip
         return row
 
 
@@ -219,34 +220,46 @@ class Clearance:
         self.can_geom = {c: model.geom(f"can_{c}").id for c in problem.cans}
         self.can_qpos = {c: int(model.jnt_qposadr[model.joint(f"can_{c}").id]) for c in problem.cans}
         self.board = {model.geom(f"board_{s}").id: s for s in problem.shelves}
-        self.names = {g: f"can {c}" for c, g in self.can_geom.items()} | {g: f"board {s}" for g, s in self.board.items()}
+        posts = {g: f"post {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g)[5:]}" for g in range(model.ngeom)
+                 if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith("post_")}
+        self.names = {g: f"can {c}" for c, g in self.can_geom.items()} | {g: f"board {s}" for g, s in self.board.items()} | posts
         self.arm_qpos = rig.arm_qpos
         self.fingers = [int(model.jnt_qposadr[model.joint(f"{PREFIX}hand/{f}").id]) for f in FINGERS]
-        self.openings: dict[float, float] = {}
+        self.openings: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
-    def around_grip(self, rail: float, lift: float, joints: np.ndarray, can: str) -> float:
-        """The fingers' opening (rad) that clears `can` by FINGER_SLACK, with the hand around it: found by
-        bisection between the open hand and the closed one; the same for every can of one radius."""
-        from tamp_mj.arms.jaco import GRIP_CLOSED, GRIP_OPEN
+    def finger_angles(self, rail: float, lift: float, joints: np.ndarray, can: str) -> tuple[np.ndarray, np.ndarray]:
+        """Each finger's angle (rad) around `can` (FINGER_SLACK off it) and closed on it (SQUEEZE past touching),
+        with the can centred between the fingers; the same for every can of one radius."""
+        from tamp_mj.arms.jaco import GRIP_CLOSED, SQUEEZE
 
         radius = round(float(self.rig.layout.can_radii[can]), 9)
-        if radius in self.openings:
-            return self.openings[radius]
-        model, data = self.model, self.data
-        self._place(rail, lift, joints)
-        address, geom = self.can_qpos[can], self.can_geom[can]
-        data.qpos[address : address + 7] = [*(data.site_xpos[self.rig.pinch] - [0.0, 0.0, GRASP_HEIGHT - 0.5 * CAN_HEIGHT]), 1, 0, 0, 0]
+        if radius not in self.openings:
+            self._place(rail, lift, joints)
+            address = self.can_qpos[can]
+            centre = self.data.site_xpos[self.rig.pinch] - [0.0, 0.0, GRASP_HEIGHT - 0.5 * CAN_HEIGHT]
+            self.data.qpos[address : address + 7] = [*centre, 1, 0, 0, 0]
+            around = np.array([self._angle(k, can, FINGER_SLACK) for k in range(3)])
+            touch = np.array([self._angle(k, can, 0.0) for k in range(3)])
+            self.openings[radius] = (around, np.minimum(touch + SQUEEZE, GRIP_CLOSED))
+        around, closed = self.openings[radius]
+        return around.copy(), closed.copy()
+
+    def _angle(self, finger: int, can: str, gap: float) -> float:
+        """By bisection: the largest angle of one finger (the others open) that keeps it `gap` off the can."""
+        from tamp_mj.arms.jaco import GRIP_CLOSED, GRIP_OPEN
+
+        model, data, geom = self.model, self.data, self.can_geom[can]
+        data.qpos[self.fingers] = GRIP_OPEN
         free, touching = GRIP_OPEN, GRIP_CLOSED
         for _ in range(14):
             middle = 0.5 * (free + touching)
-            data.qpos[self.fingers] = middle
+            data.qpos[self.fingers[finger]] = middle
             mujoco.mj_kinematics(model, data)
-            gap = min(mujoco.mj_geomDistance(model, data, g, geom, 0.05, None) for g in self.rig.grip_geoms)
-            free, touching = (middle, touching) if gap > FINGER_SLACK else (free, middle)
-        self.openings[radius] = free
+            distance = min(mujoco.mj_geomDistance(model, data, g, geom, 0.05, None) for g in self.rig.finger_geoms[finger])
+            free, touching = (middle, touching) if distance > gap else (free, middle)
         return free
 
-    def _place(self, rail: float, lift: float, joints: np.ndarray, grip: float | None = None) -> None:
+    def _place(self, rail: float, lift: float, joints: np.ndarray, grip: np.ndarray | None = None) -> None:
         data = self.data
         data.qpos[self.rig.rail], data.qpos[self.rig.lift], data.qpos[self.arm_qpos] = rail, lift, joints
         if grip is not None:
@@ -258,7 +271,7 @@ class Clearance:
         self._place(rail, lift, joints)
         return self.data.site_xpos[self.rig.pinch].copy()
 
-    def obstacle(self, rail: float, lift: float, joints: np.ndarray, grip: float, state: SymbolicState,
+    def obstacle(self, rail: float, lift: float, joints: np.ndarray, grip: np.ndarray, state: SymbolicState,
                  held: str | None, ignored: str | None) -> str | None:
         """'board s2' or 'can c1' if the arm or the held can comes within CLEARANCE of it, else None."""
         model, data, layout = self.model, self.data, self.rig.layout

@@ -1,0 +1,120 @@
+"""The Kinova Jaco executes plans: the paper's instances mirrored step by step, every Jaco scene healthy,
+and each step the Jaco cannot do reported as what it is."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from tamp_mj import InstanceError, load_problem
+from tamp_mj import actions as A
+from tamp_mj.arms.jaco import ARM_JOINTS, PREFIX
+from tamp_mj.arms.jaco_layout import MAX_SCALE, REACH_SPAN, jaco_scale
+from tamp_mj.executor import Executor
+from tamp_mj.planners.reference import reference_plan
+from tamp_mj.scene import build_scene
+
+from layouts import write_instance
+
+
+def mirrored_to_the_goal(problem) -> Executor:
+    executor = Executor(problem, arm="jaco")
+    plan = reference_plan(problem)
+    for action in plan:
+        record = executor.step(action)
+        assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"
+        assert record.consistent, [str(m) for m in record.mismatches]
+        assert record.settled, f"step {record.step} {record.action} did not settle"
+    assert record.goal_reached and executor.read_state().goal_reached()
+    return executor
+
+
+@pytest.mark.parametrize("instance", [0, 1, 2, 3])
+def test_the_reference_plan_reaches_the_goal_with_the_jaco_agreeing_at_every_step(instance):
+    mirrored_to_the_goal(load_problem(instance))
+
+
+def test_the_scale_fits_the_run_from_the_safe_position_to_the_back_edge_into_the_jacos_reach(tmp_path):
+    assert jaco_scale(load_problem(0)) == MAX_SCALE  # 15 units at 5 cm: 0.75 m of a 0.84 m band
+    deep = load_problem(write_instance(tmp_path / "deep.rddl", [(0, 1.0, 1.0, 1.0, 1.0), (1, 2.0, 15.0, 1.0, 1.0)], size=(5.0, 20.0)))
+    scale = jaco_scale(deep)
+    assert scale == pytest.approx(REACH_SPAN / (20.0 - deep.safe_y)) and scale < MAX_SCALE
+    assert build_scene(deep, "jaco").layout.shelf_depth == pytest.approx(20.0 * scale)
+
+
+@pytest.mark.parametrize("instance", [0, 1, 2, 3])
+def test_every_jaco_scene_is_healthy_at_rest_and_under_joint_noise(instance):
+    problem = load_problem(instance)
+    scene = build_scene(problem, "jaco")
+    model, data = scene.model, scene.make_data()
+    start = {can: data.xpos[body].copy() for can, body in scene.can_bodies.items()}
+    mujoco.mj_step(model, data, nstep=int(round(2.0 / model.opt.timestep)))
+    assert [w.number for w in data.warning] == [0] * len(data.warning)
+    for can, body in scene.can_bodies.items():
+        assert np.linalg.norm(data.xpos[body] - start[can]) < 0.0005, can
+    assert min((float(data.contact.dist[i]) for i in range(data.ncon)), default=0.0) > -0.001
+    rng = np.random.default_rng(instance)
+    joints = [model.joint(PREFIX + j).id for j in ARM_JOINTS]
+    for _ in range(3):
+        noisy = scene.make_data()
+        for joint in joints:
+            low, high = model.jnt_range[joint] if model.jnt_limited[joint] else (-np.pi, np.pi)
+            noisy.qpos[model.jnt_qposadr[joint]] = rng.uniform(low, high)
+        mujoco.mj_step(model, noisy, nstep=250)
+        assert np.all(np.isfinite(noisy.qpos)) and np.all(np.isfinite(noisy.qvel))
+
+
+def test_a_can_too_thin_for_the_jacos_fingers_is_refused_naming_the_file_and_the_fluent(tmp_path):
+    path = write_instance(tmp_path / "thin.rddl", [(0, 2.0, 2.0, 1.0, 0.5), (1, 4.0, 4.0, 1.0, 1.0)])
+    problem = load_problem(path)
+    with pytest.raises(InstanceError, match=r"SIZE_Y_c\(c0\): 0.5 units is too small for the Jaco's hand") as refused:
+        build_scene(problem, "jaco")
+    assert str(path) in str(refused.value)
+    build_scene(problem, "gantry")  # the gantry's pads fit
+
+
+def test_a_can_pushed_between_steps_is_reported_at_the_step_it_moved(instance0):
+    executor = Executor(instance0, arm="jaco")
+    assert executor.step(A.move(2, 0)).consistent
+    address = executor.model.jnt_qposadr[executor.model.joint("can_c1").id]
+    executor.data.qpos[address] += 2 * executor.scene.layout.scale
+    mujoco.mj_forward(executor.model, executor.data)
+    record = executor.step(A.extend())
+    assert [(m.step, m.fluent) for m in record.mismatches] == [(1, "x_position_c(c1)")]
+
+
+def test_a_can_dropped_from_the_hand_is_reported_at_the_step_it_fell(instance0):
+    executor = Executor(instance0, arm="jaco")
+    for action in (A.move(2, 0), A.extend(), A.move(0, 2), A.pick_up("c0")):
+        assert executor.step(action).consistent
+    executor.data.eq_active[executor.scene.welds["c0"]] = 0
+    fingers = list(executor.rig.grip_geoms)
+    executor.model.geom_priority[fingers] = 1
+    executor.model.geom_friction[fingers] = 0.0
+    record = executor.step(A.retract())
+    assert record.step == 4
+    assert {"holding(c0)", "y_position_c(c0)"} <= {m.fluent for m in record.mismatches}
+
+
+def test_a_board_lowered_into_the_arms_path_is_refused_before_the_step_naming_the_fluent(instance0):
+    executor = Executor(instance0, arm="jaco")
+    for action in (A.move(2, 0), A.extend()):
+        assert executor.step(action).consistent
+    clearance = executor.rig.clearance.model  # the planner's copy of the scene: what it checks against
+    for model in (executor.model, clearance):
+        model.geom_pos[executor.scene.board_geoms["s2"], 2] -= 0.3
+    record = executor.step(A.move(0, 2))
+    assert record.outcome == "collision with board s2"
+    assert record.mismatches[0].fluent == "y_position_a" and record.mismatches[0].when == "refused: collision with board s2"
+    assert not record.consistent
+
+
+def test_the_jaco_is_deterministic_and_its_ik_cached(instance0):
+    first, second = Executor(instance0, arm="jaco"), Executor(instance0, arm="jaco")
+    plan = reference_plan(instance0)
+    a, b = first.run(plan), second.run(plan)
+    assert [r.physical for r in a] == [r.physical for r in b]
+    solves = second.rig.ik.solves
+    Executor(instance0, scene=second.scene).run(plan)
+    assert second.rig.ik.solves == solves  # the same scene's rig solved every waypoint already
