@@ -93,7 +93,7 @@ RECORDERS = {"previous": PreviousRecorder, "current": VideoRecorder}
 def keep_views(recorder, every: int) -> list[np.ndarray]:
     """Makes the recorder keep a copy of every `every`-th 3D view it renders (no extra rendering); returns the list."""
     kept: list[np.ndarray] = []
-    owner, name = (recorder.renderer, "render") if isinstance(recorder, PreviousRecorder) else (recorder.view, "render")
+    owner, name = (recorder.renderer, "render") if isinstance(recorder, PreviousRecorder) else (recorder.views[0], "render")
     render, count = getattr(owner, name), [0]
 
     def keeping(*args, **options):

@@ -16,6 +16,9 @@ from tamp_mj.problem import Problem
 
 BASE_MODEL = Path(__file__).resolve().parent.parent / "models" / "rack.xml"
 
+HAND_CAMERA = "hand"
+"""The camera that rides the arm's lift and looks at its hand: a view into the working shelf."""
+
 JACO_POST_SETBACK = 0.08
 """Metres the Jaco's rack's posts stand out from the boards' corners, clear of its hand (9 cm across)."""
 
@@ -57,6 +60,9 @@ def build_spec(problem: Problem, arm: Arm) -> tuple[mujoco.MjSpec, Layout]:
     _add_shelves(spec, layout, arm.name)
     _add_cans(spec, layout, arm)
     _aim_cameras(spec, layout)
+    body, position = arm.hand_camera(layout)
+    spec.body(body).add_camera(name=HAND_CAMERA, pos=position, mode=mujoco.mjtCamLight.mjCAMLIGHT_TARGETBODY,
+                               targetbody=arm.hand_body, fovy=60)
     return spec, layout
 
 

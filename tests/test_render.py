@@ -28,14 +28,28 @@ def test_the_video_has_a_frame_per_frame_period_and_its_frames_are_not_blank(ins
     frames = [frame for frame in reader]
     # One frame at the first control tick after each multiple of the frame period.
     assert len(frames) == recorder.frames == int(executor.data.time * FPS) + 1
-    assert frames[0].shape == (HEIGHT, 2 * WIDTH, 3)
+    assert frames[0].shape == (HEIGHT, 3 * WIDTH, 3)
     for frame in (frames[0], frames[-1]):
-        view, drawing = frame[:, :WIDTH], frame[:, WIDTH:]
-        assert view.std() > 10 and drawing.std() > 10
+        overview, hand, drawing = frame[:, :WIDTH], frame[:, WIDTH : 2 * WIDTH], frame[:, 2 * WIDTH :]
+        assert overview.std() > 10 and hand.std() > 10 and drawing.std() > 10
     assert np.abs(frames[0][:, :WIDTH].astype(int) - frames[-1][:, :WIDTH]).mean() > 1  # the arm moved
     keys = sorted((tmp_path / "frames").iterdir())
     assert [k.name for k in keys] == ["step_000.png", "step_001.png"]
-    assert imageio.imread(keys[0]).shape == (HEIGHT, 2 * WIDTH, 3)
+    assert imageio.imread(keys[0]).shape == (HEIGHT, 3 * WIDTH, 3)
+
+
+def test_the_jacos_key_frames_are_not_blank_and_show_the_arm_moving_in_both_views(instance0, tmp_path):
+    scene = build_scene(instance0, "jaco")
+    recorder = VideoRecorder(scene, tmp_path / "run.mp4", tmp_path / "frames", fps=FPS, width=WIDTH, height=HEIGHT)
+    Executor(instance0, scene=scene, observer=recorder).run([A.move(2, 0), A.extend(), A.move(0, 2), A.pick_up("c0")])
+    recorder.close()
+    keys = [imageio.imread(k).astype(int) for k in sorted((tmp_path / "frames").iterdir())]
+    assert len(keys) == 4
+    for key in keys:
+        assert all(key[:, i * WIDTH : (i + 1) * WIDTH].std() > 10 for i in range(3))
+    for before, after in zip(keys, keys[1:]):
+        for view in (slice(0, WIDTH), slice(WIDTH, 2 * WIDTH)):
+            assert np.abs(before[:, view] - after[:, view]).mean() > 0.5  # the arm moved in both views
 
 
 def test_the_symbolic_drawing_shows_cans_in_red_and_an_arm_in_black_as_deep_as_it_reaches(instance0):

@@ -108,3 +108,7 @@ class Arm(Protocol):
 
     def bind(self, model: mujoco.MjModel, layout: Layout) -> Rig:
         """The arm as compiled into `model`."""
+
+    def hand_camera(self, layout: Layout) -> tuple[str, list[float]]:
+        """The body that rides the lift (it follows the working shelf and the rail) and where, in its frame,
+        the camera that looks into the working shelf at the hand stands."""

@@ -137,6 +137,11 @@ class Gantry:
         """The gantry's joints, actuators and pads in `model`."""
         return GantryRig(model, layout)
 
+    def hand_camera(self, layout: Layout) -> tuple[str, list[float]]:
+        """On the z carriage (at the working board's top, on the boom's x), in front of the safe position."""
+        front = layout.world_y(layout.problem.safe_y) - 0.5 * COLUMN_SETBACK
+        return PREFIX + "carriage_z", [0.12, front, CAN_HEIGHT + 0.03]
+
 
 class GantryRig:
     """The gantry compiled into one scene."""

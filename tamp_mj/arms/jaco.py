@@ -31,7 +31,7 @@ from tamp_mj.arms.jaco_layout import (
     pinch_target,
     rail_offset,
 )
-from tamp_mj.layout import Layout
+from tamp_mj.layout import CAN_HEIGHT, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -103,6 +103,12 @@ class Jaco:
     def bind(self, model: mujoco.MjModel, layout: Layout) -> "JacoRig":
         """The Jaco's joints, actuators, fingers and IK in `model`."""
         return JacoRig(model, layout)
+
+    def hand_camera(self, layout: Layout) -> tuple[str, list[float]]:
+        """On the lift (at the working board's top, on the rail), beside the hand and in front of the shelves,
+        at can height: it sees the fingers come down around a can under the arm's slab."""
+        front = min(layout.world_y(layout.problem.safe_y), 0.0) - 0.15
+        return PREFIX + "lift", [-0.2, front - 0.1 - carriage_y(layout), 0.6 * CAN_HEIGHT]
 
 
 class JacoRig:

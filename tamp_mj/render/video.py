@@ -1,10 +1,11 @@
-"""The executor's video observer: an MP4 of the 3D view beside the symbolic drawing, and a PNG key frame per step."""
+"""The executor's video observer: an MP4 of the overview and the view into the working shelf beside the symbolic drawing, and a PNG key frame per step."""
 
 from __future__ import annotations
 
 import queue
 import threading
 from pathlib import Path
+from typing import Sequence
 
 import imageio.v2 as imageio
 import mujoco
@@ -14,7 +15,7 @@ from PIL import Image
 from tamp_mj.executor import StepRecord
 from tamp_mj.render.panel import StatePanel
 from tamp_mj.render.view import CAMERA, HEIGHT, WIDTH, SceneView
-from tamp_mj.scene import Scene
+from tamp_mj.scene import HAND_CAMERA, Scene
 from tamp_mj.symbolic_state import SymbolicState
 
 ENCODER_OPTIONS = ("-preset", "ultrafast", "-threads", "1")
@@ -23,15 +24,19 @@ PSNR (40.2 dB against 39.5 dB on instance 1's frames) and a file three times lar
 ffmpeg's own process, beside the renderer, and one thread keeps up with it."""
 
 QUEUED_FRAMES = 8
-"""Frames that may wait for the encoder while the next ones render (2 MB each at 1280 x 480)."""
+"""Frames that may wait for the encoder while the next ones render (2.8 MB each at 1920 x 480)."""
 
 PNG_COMPRESSION = 1
 """zlib level of the key frames: level 1 takes half the CPU time of imageio's default for a file a
 third larger (16 ms and 149 KB against 31 ms and 111 KB for a 1280 x 480 key frame); lossless either way."""
 
 
+CAMERAS = (CAMERA, HAND_CAMERA)
+"""The views of a frame, left to right: the rack from outside, and the camera riding the lift at the hand."""
+
+
 class VideoRecorder:
-    """An executor observer that writes the 3D view beside the symbolic drawing to an MP4, and a PNG per step."""
+    """An executor observer that writes the 3D views beside the symbolic drawing to an MP4, and a PNG per step."""
 
     def __init__(
         self,
@@ -41,7 +46,7 @@ class VideoRecorder:
         fps: float = 30.0,
         width: int = WIDTH,
         height: int = HEIGHT,
-        camera: str = CAMERA,
+        cameras: Sequence[str] = CAMERAS,
     ) -> None:
         if width % 2 or height % 2:
             raise ValueError(f"video frames need even sizes for H.264, got {width} x {height}")
@@ -52,7 +57,8 @@ class VideoRecorder:
         self.key_frames = Path(key_frames) if key_frames is not None else None
         if self.key_frames is not None:
             self.key_frames.mkdir(parents=True, exist_ok=True)
-        self.view = SceneView(scene.model, width, height, camera)
+        self.views = [SceneView(scene.model, width, height, camera) for camera in cameras]
+        self.width, self.height = width, height
         self.writer = _Encoder(imageio.get_writer(
             self.video, fps=fps, codec="libx264", macro_block_size=2, ffmpeg_log_level="error",
             output_params=list(ENCODER_OPTIONS),
@@ -83,13 +89,16 @@ class VideoRecorder:
     def close(self) -> None:
         """Finishes the video file."""
         self.writer.close()
-        self.view.close()
+        for view in self.views:
+            view.close()
 
     def _compose(self, data: mujoco.MjData) -> np.ndarray:
-        """A new frame: the 3D view on the left, the drawing on the right."""
-        frame = np.empty((self.view.height, 2 * self.view.width, 3), dtype=np.uint8)
-        self.view.render(data, out=frame[:, : self.view.width])
-        frame[:, self.view.width :] = self._drawing
+        """A new frame: the 3D views from the left, the drawing on the right."""
+        width = self.width
+        frame = np.empty((self.height, (len(self.views) + 1) * width, 3), dtype=np.uint8)
+        for i, view in enumerate(self.views):
+            view.render(data, out=frame[:, i * width : (i + 1) * width])
+        frame[:, len(self.views) * width :] = self._drawing
         return frame
 
 
