@@ -15,21 +15,23 @@ from typing import Any, Sequence  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from tamp_mj import interrupts  # noqa: E402
 from tamp_mj.abstraction import read_fluents  # noqa: E402
 from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode  # noqa: E402
 from tamp_mj.errors import TampError, UsageError  # noqa: E402
 from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate  # noqa: E402
-from tamp_mj.output_dir import OutputDir, write_json  # noqa: E402
+from tamp_mj.output_dir import ARTIFACTS, OutputDir, write_json  # noqa: E402
 from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
 from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
+from tamp_mj.arms import ARMS, DEFAULT_ARM  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 USAGE = (
     "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-guided|jaxplan-paper] "
     f"[domain={'|'.join(DOMAINS)}|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
-    "[on_mismatch=continue|stop] [KEY=VALUE planner options]"
+    "[on_mismatch=continue|stop] [arm=gantry|jaco] [KEY=VALUE planner options]"
 )
 
 MAX_SEED = 2**32 - 1
@@ -44,6 +46,7 @@ RUN_OPTIONS: dict[str, Option] = {
     "out": text("the output directory (default out); a finished run replaces the previous run's files there"),
     "replan": integer("replan every K steps from the state physics reads back (default: plan once)", minimum=1),
     "on_mismatch": choice("what a disagreement of the mirror does (default continue)", "continue", "stop"),
+    "arm": choice(f"the arm that executes the plan (default {DEFAULT_ARM})", *ARMS),
 }
 """The run's own options, typed and checked as planners' options are (tamp_mj.planners.options)."""
 
@@ -60,6 +63,7 @@ class Options:
     out: Path = Path("out")
     replan: int | None = None
     stop_at_mismatch: bool = False
+    arm: str = DEFAULT_ARM
     planner_options: dict[str, Any] = field(default_factory=dict)
 
 
@@ -88,6 +92,7 @@ def parse_args(argv: Sequence[str]) -> Options:
         out=Path(out),
         replan=replan,
         stop_at_mismatch=mismatch == "stop",
+        arm=_run_option(values, "arm", DEFAULT_ARM),
         planner_options=_planner_options(plan, planner_options),
     )
 
@@ -119,7 +124,11 @@ def _key_values(argv: Sequence[str]) -> dict[str, str]:
 
 def _planner_options(plan: str, given: dict[str, str]) -> dict[str, Any]:
     """The planner's options, checked and typed by its schema; a planner without one gets them typed loosely."""
-    schema = schema_of(get_planner(plan))
+    # A KeyboardInterrupt inside jaxlib's module initialisation crashes the interpreter; it waits until the import is done.
+    with interrupts.deferred():
+        planner = get_planner(plan)
+    interrupts.check()
+    schema = schema_of(planner)
     if schema is None:
         return {key: _typed(value) for key, value in given.items()}
     return schema.parse(given, elsewhere=RUN_OPTIONS)
@@ -201,7 +210,7 @@ def execute(options: Options, log=print) -> RunResult:
     executed so far are kept for the summary and report.json."""
     problem = load_problem(options.instance, options.domain)
     planner = get_planner(options.plan)
-    scene = build_scene(problem)
+    scene = build_scene(problem, options.arm)
     recorder = None
     if options.render:
         from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
@@ -240,8 +249,8 @@ def execute(options: Options, log=print) -> RunResult:
         physics_seconds=executor.timing.physics,
         rendering_seconds=rendering,
         sim_seconds=executor.timing.sim,
-        plans=[{"planner": p.planner, "from_step": p.from_step, "steps": p.steps, "seconds": p.seconds, "info": p.info}
-               for p in episode.plans],
+        plans=[{"planner": p.planner or options.plan, "from_step": p.from_step, "steps": p.steps, "seconds": p.seconds,
+                "info": p.info, "error": p.error} for p in episode.plans],
         stopped_because=episode.reason,
         video=recorder.video if recorder is not None else None,
         stop=episode.stop.value,
@@ -288,7 +297,8 @@ def summary(result: RunResult) -> str:
     consistent = sum(r.consistent for r in records)
     return "\n".join([
         f"goal reached: {_yes(result.goal_reached)} (in physics: {_yes(result.goal_reached_in_physics)}); stopped because {result.stopped_because}",
-        f"steps: {len(records)}; mirror agreed at {consistent}/{len(records)} ({100 * consistency_rate(records):.1f} %)",
+        f"steps: {len(records)}; mirror agreed at {consistent}/{len(records)}"
+        + (f" ({100 * consistency_rate(records):.1f} %)" if records else ""),
         f"wall time: planning {result.planning_seconds:.2f} s, physics {result.physics_seconds:.2f} s "
         f"({result.sim_seconds:.1f} s simulated), rendering {result.rendering_seconds:.2f} s",
     ])
@@ -306,6 +316,7 @@ def report(result: RunResult) -> dict[str, Any]:
         "instance_name": result.problem.name,
         "domain": str(result.problem.domain_path),
         "planner": o.plan,
+        "arm": o.arm,
         "seed": o.seed,
         "replan": o.replan,
         "planner_options": o.planner_options,
@@ -316,7 +327,7 @@ def report(result: RunResult) -> dict[str, Any]:
         "stop": result.stop,
         "steps": len(result.records),
         "consistent_steps": sum(r.consistent for r in result.records),
-        "consistency_rate": consistency_rate(result.records),
+        "consistency_rate": consistency_rate(result.records) if result.records else None,  # no rate over no steps
         "wall_seconds": {
             "planning": result.planning_seconds,
             "physics": result.physics_seconds,
@@ -352,31 +363,37 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "-h" in argv or "--help" in argv:
         print(help_text(argv))
         return 0
+    with interrupts.catch_interrupts():
+        return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
+    output = None
     try:
         options = parse_args(argv)
-        output = OutputDir.prepare(options.out)
-    except TampError as error:
-        return _bad_input(error)
-    try:
+        output = OutputDir.prepare(options.out, ARTIFACTS if options.render else ("report.json",))
         # The run writes into the staging directory; the previous run's files stay until it is done.
         result = execute(replace(options, out=output.staging))
         print(summary(result))
         write_json(output.staging / "report.json", report(result))
-    except TampError as error:
-        output.discard()
-        return _bad_input(error)
-    except OSError as error:
-        output.discard()
-        print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        output.discard()
-        print(f"interrupted; {options.out} is as the previous run left it", file=sys.stderr)
-        return 130
-    except BaseException:
-        output.discard()
+        with interrupts.deferred():
+            # A Ctrl-C that a library swallowed (JAX's garbage-collector callback) still stops the run here.
+            interrupts.check()
+            replaced = output.commit()
+    except BaseException as error:
+        with interrupts.deferred():
+            if output is not None:
+                output.discard()
+        if isinstance(error, TampError):
+            return _bad_input(error)
+        if isinstance(error, OSError):
+            print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
+            return 1
+        if isinstance(error, KeyboardInterrupt):
+            where = f"; {options.out} is as the previous run left it" if output is not None else ""
+            print(f"interrupted{where}", file=sys.stderr)
+            return 130
         raise
-    replaced = output.commit()
     if replaced:
         print(f"replaced the previous run's {', '.join(replaced)} in {options.out}", file=sys.stderr)
     written = [options.out / "report.json"] + ([options.out / result.video.name] if result.video else [])
