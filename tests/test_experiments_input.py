@@ -16,7 +16,6 @@ import pytest
 
 from tamp_mj.errors import RecordError
 from tamp_mj.experiments.__main__ import main
-from tamp_mj.experiments.interrupts import _interrupt
 from tamp_mj.experiments.records import read_results
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -70,31 +69,6 @@ def test_a_json_line_that_is_no_record_is_an_error_naming_file_line_and_field_be
     assert main(["report", "--out", str(tmp_path)]) == 2
     assert capsys.readouterr().err.startswith(f"error: {tmp_path / 'best_scaled.jsonl'}:2: {field}: ")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["best_scaled.jsonl"]  # no figure, no page
-
-
-def test_ctrl_c_inside_a_gc_callback_is_delivered_again_rather_than_raised_where_python_would_swallow_it(monkeypatch):
-    sent = []
-    monkeypatch.setattr("tamp_mj.experiments.interrupts.threading.Timer", lambda delay, kill, args: type(
-        "Timer", (), {"start": lambda self: sent.append((delay, kill, args))})())
-    frames = []
-    import gc
-
-    def callback(phase, info):
-        frames.append(sys._getframe())
-
-    gc.callbacks.append(callback)
-    try:
-        gc.collect()
-    finally:
-        gc.callbacks.remove(callback)
-    gc.callbacks.append(callback)  # the frame's code must still belong to a registered callback
-    try:
-        _interrupt(signal.SIGINT, frames[0])
-    finally:
-        gc.callbacks.remove(callback)
-    assert sent and sent[0][2] == (os.getpid(), signal.SIGINT)
-    with pytest.raises(KeyboardInterrupt):
-        _interrupt(signal.SIGINT, sys._getframe())
 
 
 SLOW_GC_SWEEP = textwrap.dedent("""

@@ -8,10 +8,10 @@ import sys
 from functools import partial
 from pathlib import Path
 
+from tamp_mj import interrupts
 from tamp_mj.errors import RecordError, RunsLost, TampError, UsageError
 from tamp_mj.experiments import grids
 from tamp_mj.experiments.closed_loop import run_episode
-from tamp_mj.experiments.interrupts import delivered_interrupts
 from tamp_mj.experiments.ray_backend import require_ray
 from tamp_mj.experiments.records import read_records
 from tamp_mj.experiments.report import write_report
@@ -116,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    with delivered_interrupts():
+    with interrupts.catch_interrupts():  # a Ctrl-C that lands in JAX's gc callback is not lost
         status = main()
     if status == 130:
         # Issue 18 saw an interrupted inline sweep crash (SIGSEGV, exit 139) after its last line was printed,
