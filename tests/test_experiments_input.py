@@ -72,8 +72,10 @@ def test_a_json_line_that_is_no_record_is_an_error_naming_file_line_and_field_be
 
 
 SLOW_GC_SWEEP = textwrap.dedent("""
-    import gc, runpy, sys, time
+    import gc, runpy, signal, sys, time
     from tamp_mj.experiments import grids, tasks
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even where a shell starting background jobs ignores it
 
     def collector(phase, info):  # as JAX's _xla_gc_callback, but slow: a Ctrl-C lands inside it
         if phase == "start":
@@ -94,9 +96,8 @@ SLOW_GC_SWEEP = textwrap.dedent("""
 
 
 def test_ctrl_c_while_jax_collects_garbage_stops_an_inline_sweep_with_one_line_and_status_130(tmp_path):
-    # A shell that starts jobs in the background ignores SIGINT in them; the child takes it as a terminal's would.
     child = subprocess.Popen([sys.executable, "-c", SLOW_GC_SWEEP, str(tmp_path / "out")], cwd=ROOT, stderr=subprocess.PIPE,
-                             stdout=subprocess.PIPE, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                             stdout=subprocess.PIPE)
     seen, deadline = b"", time.monotonic() + 60
     while b"collecting" not in seen and time.monotonic() < deadline and child.poll() is None:
         if select.select([child.stderr], [], [], 1.0)[0]:

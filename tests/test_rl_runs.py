@@ -71,12 +71,16 @@ def test_report_does_not_show_an_evaluation_of_another_model(tmp_path, capsys):
     assert "| symbolic |" not in shown and f"(not shown: {folder / 'evaluation.json'} describes no model.zip beside it" in shown
 
 
+INTERRUPTIBLE = ("import runpy, signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                 "sys.argv[0] = '{module}'; runpy.run_module('{module}', run_name='__main__', alter_sys=True)")
+"""Runs a module as `python -m` would, taking Ctrl-C even where a shell that starts background jobs ignores it."""
+
+
 def test_ctrl_c_during_training_prints_one_line_exits_130_and_leaves_no_folder(tmp_path):
     pytest.importorskip("stable_baselines3", reason="the rl extra is not installed")
     out = tmp_path / "runs"
-    # A shell that starts jobs in the background ignores SIGINT in them; the child takes it as a terminal's would.
-    child = subprocess.Popen([sys.executable, "-m", "tamp_mj.rl", "train", "algo=dqn", "steps=1000000", f"out={out}"],
-                             cwd=ROOT, stderr=subprocess.PIPE, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    child = subprocess.Popen([sys.executable, "-c", INTERRUPTIBLE.format(module="tamp_mj.rl"), "train", "algo=dqn", "steps=1000000",
+                              f"out={out}"], cwd=ROOT, stderr=subprocess.PIPE)
     seen, deadline = b"", time.monotonic() + 120
     while b"training" not in seen and time.monotonic() < deadline and child.poll() is None:
         if select.select([child.stderr], [], [], 1.0)[0]:
