@@ -3,18 +3,23 @@
 from __future__ import annotations
 
 import argparse
+import glob
 import math
 import os
 import secrets
+import signal
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 
 from tamp_mj.errors import InstanceError, TampError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.instance_file import EPSILON, SAFE_POSITION_Y, PlacedCan, instance_rddl
+from tamp_mj.limits import MIN_CAN_SIDE, SIDE_SLACK
 from tamp_mj.problem import load_problem
 
 # Cans are placed at least this far apart (RDDL units) unless a spec asks for
@@ -29,6 +34,19 @@ MAX_TRIES = 1000
 # Footprints at touching coordinates are computed with rounding errors of a
 # few ulps; an overlap smaller than this is touching, as in validation.py.
 TOUCH_SLACK = 1e-9
+
+MAX_SHELVES = 100
+"""The most shelves the generator writes. pyRDDLGym grounds change-shelf for every ordered pair of
+shelves, so loading grows with the square of the count: 100 shelves (10^4 pairs) load in about two
+seconds, 10,000 shelves (10^8 pairs) in no time anyone waits for."""
+
+MAX_CANS = 500
+"""The most cans the generator writes. Placing a can checks it against every can already on its shelf,
+so placement grows with the square of the count; 500 cans on 100 shelves take about six seconds from
+the command line on a loaded 2-core machine."""
+
+PROGRESS_SECONDS = 1.0
+"""Work that runs longer than this reports its progress on stderr."""
 
 
 @dataclass(frozen=True)
@@ -95,6 +113,10 @@ def check_spec(seed: int, spec: GeneratorSpec) -> None:
         refuse("n_shelves", f"needs at least two shelves, or the instance starts at its goal, got {spec.n_shelves}")
     if spec.n_cans < 2:
         refuse("n_cans", f"needs at least two cans, or the instance starts at its goal, got {spec.n_cans}")
+    if spec.n_shelves > MAX_SHELVES:
+        refuse("n_shelves", f"at most {MAX_SHELVES} (loading grows with the square of the shelves), got {spec.n_shelves}")
+    if spec.n_cans > MAX_CANS:
+        refuse("n_cans", f"at most {MAX_CANS} (placing grows with the square of the cans), got {spec.n_cans}")
     sizes = {"shelf_size": spec.shelf_extent, "can_size": spec.can_size, "arm_width": (spec.arm_width,)}
     if spec.can_depth is not None:
         sizes["can_depth"] = spec.can_depth
@@ -106,6 +128,13 @@ def check_spec(seed: int, spec: GeneratorSpec) -> None:
         bounds = getattr(spec, field)
         if bounds is not None and bounds[0] > bounds[1]:
             refuse(field, f"MIN ({bounds[0]}) exceeds MAX ({bounds[1]})")
+        # Sides are drawn in hundredths, so the thinnest can drawn is MIN rounded; physics refuses thinner (tamp_mj.limits).
+        if bounds is not None and round(bounds[0], 2) < MIN_CAN_SIDE - SIDE_SLACK:
+            refuse(
+                field,
+                f"MIN ({bounds[0]:g}) is below {MIN_CAN_SIDE:.2f} units, the thinnest can the physical mirror builds "
+                f"(a footprint holds the can and the open pads around it)",
+            )
     width, depth = spec.shelf_extent
     if spec.arm_width > width:
         refuse("arm_width", f"{spec.arm_width} is wider than the shelf ({width})")
@@ -175,7 +204,21 @@ def _place(spec: GeneratorSpec, rng: np.random.Generator, size: tuple[float, flo
     return x, y
 
 
-def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple[int, Rect]]:
+class Progress:
+    """Reports long work on stderr: a line at most every PROGRESS_SECONDS, none for work that ends sooner."""
+
+    def __init__(self, stream: TextIO | None = None) -> None:
+        self.stream = stream
+        self.started = self.shown = time.monotonic()
+
+    def __call__(self, message: str) -> None:
+        now = time.monotonic()
+        if self.stream is not None and now - self.shown >= PROGRESS_SECONDS:
+            print(message, file=self.stream, flush=True)
+            self.shown = now
+
+
+def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator, progress: Progress) -> list[tuple[int, Rect]]:
     """A shelf index and a non-overlapping footprint per can; at least two shelves get cans."""
     shelves = rng.integers(0, spec.n_shelves, size=spec.n_cans)
     if len(set(shelves.tolist())) == 1:
@@ -183,6 +226,7 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
     width, depth = spec.shelf_extent
     placed: list[tuple[int, Rect]] = []
     for shelf in shelves.tolist():
+        progress(f"placed {len(placed)} of {spec.n_cans} cans ...")
         if spec.can_depth is None:
             size_x, size_y = rng.uniform(*spec.can_size, size=2).round(2)
         else:
@@ -207,10 +251,10 @@ def _can_footprints(spec: GeneratorSpec, rng: np.random.Generator) -> list[tuple
     return placed
 
 
-def instance_text(seed: int, spec: GeneratorSpec) -> str:
-    """The RDDL text of the random instance for `seed`."""
+def instance_text(seed: int, spec: GeneratorSpec, progress: Progress | None = None) -> str:
+    """The RDDL text of the random instance for `seed` (reporting long work to `progress`)."""
     check_spec(seed, spec)
-    placed = _can_footprints(spec, np.random.default_rng(seed))
+    placed = _can_footprints(spec, np.random.default_rng(seed), progress or Progress())
     # A side is drawn in hundredths; x1 - x0 gives it back up to a rounding error.
     cans = [PlacedCan(s, r.x0, r.y0, round(r.x1 - r.x0, 2), round(r.y1 - r.y0, 2)) for s, r in placed]
     return instance_rddl(
@@ -220,32 +264,74 @@ def instance_text(seed: int, spec: GeneratorSpec) -> str:
     )
 
 
-def generate_instance(seed: int, path: str | Path, spec: GeneratorSpec = GeneratorSpec()) -> Path:
+DRAFT_PATTERN = ".{name}.{pid}-*.rddl"
+"""A draft of `name` written by process `pid`, beside the file it becomes."""
+
+
+def generate_instance(seed: int, path: str | Path, spec: GeneratorSpec = GeneratorSpec(), progress: Progress | None = None) -> Path:
     """Writes the random instance for `seed` to `path`, checks that it loads, and returns the path.
 
     InstanceError (field `out`) if the file cannot be written. Nothing is written if the spec is
-    refused or the instance does not load: it is written beside `path` first and moved there once loaded."""
+    refused or the instance does not load: it is written beside `path` first and moved there once
+    loaded, and the draft is removed whatever happens (one left by a killed process goes with the next run)."""
     path = Path(path)
-    text = instance_text(seed, spec)
+    progress = progress or Progress()
+    text = instance_text(seed, spec, progress)
     if path.is_dir():
         raise InstanceError(path, "out", f"{path} is a directory; give the path of the .rddl file to write")
-    draft = path.with_name(f".{path.name}.{secrets.token_hex(4)}.rddl")
+    _remove_abandoned_drafts(path)
+    draft = path.with_name(DRAFT_PATTERN.format(name=path.name, pid=os.getpid()).replace("*", secrets.token_hex(4)))
+    written = False
     try:
         try:
             draft.write_text(text)
+            written = True
         except OSError as error:
             raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
+        progress(f"loading {path.name} to check it ...")
         try:
             load_problem(draft)
         except InstanceError as error:
             raise InstanceError(path, error.field, error.reason) from error
         try:
             os.replace(draft, path)
+            written = False
         except OSError as error:
             raise InstanceError(path, "out", f"cannot write {path}: {error.strerror or error}") from error
     finally:
-        draft.unlink(missing_ok=True)
+        if written:
+            _remove_draft(draft)
     return path
+
+
+def _remove_draft(draft: Path) -> None:
+    """Removes a draft; a failure is said on stderr, not raised, so that it never hides the error that ended the run."""
+    try:
+        draft.unlink(missing_ok=True)
+    except OSError as error:
+        print(f"warning: cannot remove the draft {draft}: {error.strerror or error}", file=sys.stderr)
+
+
+def _remove_abandoned_drafts(path: Path) -> None:
+    """Removes the drafts of `path` that processes no longer running left behind."""
+    try:
+        drafts = list(path.parent.glob(DRAFT_PATTERN.format(name=glob.escape(path.name), pid="*")))
+    except OSError:
+        return
+    for draft in drafts:
+        pid = draft.name[len(path.name) + 2:].split("-")[0]
+        if pid.isdigit() and not _running(int(pid)):
+            _remove_draft(draft)
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 OPTION_OF_FIELD = {"n_shelves": "shelves", "n_cans": "cans"}
@@ -293,7 +379,10 @@ def main(argv: list[str] | None = None) -> int:
             arm_width=args.arm_width, can_depth=tuple(args.can_depth) if args.can_depth else None,
             clearance=args.clearance, edges=args.edges, touching=args.touching,
         )
-        print(generate_instance(args.seed, args.out, spec))
+        print(generate_instance(args.seed, args.out, spec, Progress(sys.stderr)))
+    except KeyboardInterrupt:
+        print("interrupted; nothing written", file=sys.stderr)
+        return 130
     except InstanceError as error:
         print(f"error: {OPTION_OF_FIELD.get(error.field, error.field)}: {error.reason}", file=sys.stderr)
         return 2
@@ -303,5 +392,10 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _terminated(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)  # unwinds, so that the draft is removed
+
+
 if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, _terminated)
     sys.exit(main())

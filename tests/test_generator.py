@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import errno
 import hashlib
+import io
+import os
 import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from tamp_mj import InstanceError, load_problem
-from tamp_mj.generator import SPACE, GeneratorSpec, generate_instance, instance_text, main
+from tamp_mj import InstanceError, generator, load_problem
+from tamp_mj.generator import MAX_CANS, MAX_SHELVES, SPACE, GeneratorSpec, generate_instance, instance_text, main
+from tamp_mj.limits import check_physical_limits
 from tamp_mj.geometry import Rect
 
 
@@ -188,7 +196,7 @@ def test_an_instance_that_does_not_load_is_not_written_and_leaves_the_old_file_a
     out = tmp_path / "g.rddl"
     out.write_text("the old file")
     broken = instance_text(0, GeneratorSpec()).replace("EPSILON = 1.0", "EPSILON = -1.0")
-    monkeypatch.setattr("tamp_mj.generator.instance_text", lambda seed, spec: broken)
+    monkeypatch.setattr("tamp_mj.generator.instance_text", lambda seed, spec, progress=None: broken)
     with pytest.raises(InstanceError) as refused:
         generate_instance(0, out)
     assert (refused.value.path, refused.value.field) == (out, "EPSILON")
@@ -202,3 +210,95 @@ def test_every_can_of_the_legal_space_is_placed_in_hundredths():
             text = instance_text(seed, spec)
             for value in re.findall(r"_position_c\(c\d+\) = ([^;]+);", text):
                 assert float(value) == round(float(value), 2), (region, seed, value)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(low=st.floats(0.01, 1.5), extra=st.floats(0.0, 1.0), depth=st.booleans())
+def test_the_generator_writes_only_instances_the_physical_mirror_builds_or_refuses_naming_the_option(tmp_path, capsys, low, extra, depth):
+    sizes = [f"{low:.3f}", f"{low + extra:.3f}"]
+    args = ["--can-size", "1", "1.5", "--can-depth", *sizes] if depth else ["--can-size", *sizes]
+    out = tmp_path / "g.rddl"
+    out.unlink(missing_ok=True)
+    capsys.readouterr()
+    status = main([*args, "--shelf-size", "12", "--out", str(out)])
+    if status == 0:
+        check_physical_limits(load_problem(out))
+    else:
+        assert status == 2 and not out.exists()
+        assert capsys.readouterr().err.startswith(("error: can_size: ", "error: can_depth: ", "error: cans: cannot place"))
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--can-size", "0.3", "0.4"], "can_size"),
+    (["--can-depth", "0.2", "1.0"], "can_depth"),
+])
+def test_cans_thinner_than_physics_builds_are_refused_naming_the_option(tmp_path, capsys, args, field):
+    assert main([*args, "--out", str(tmp_path / "g.rddl")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {field}: MIN (") and "below 0.44 units" in err and not (tmp_path / "g.rddl").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--shelves", "10000"], f"error: shelves: at most {MAX_SHELVES} (loading grows with the square of the shelves), got 10000"),
+    (["--cans", "1000000", "--shelf-size", "100000"], f"error: cans: at most {MAX_CANS} (placing grows with the square of the cans), got 1000000"),
+])
+def test_requests_beyond_the_stated_limits_are_refused_at_once(tmp_path, capsys, args, message):
+    started = time.monotonic()
+    assert main([*args, "--out", str(tmp_path / "g.rddl")]) == 2
+    assert capsys.readouterr().err.strip() == message and time.monotonic() - started < 5
+
+
+def test_the_largest_request_allowed_finishes_and_reports_progress_on_long_work(tmp_path, monkeypatch):
+    monkeypatch.setattr(generator, "PROGRESS_SECONDS", 0.0)
+    stream = io.StringIO()
+    out = generate_instance(0, tmp_path / "g.rddl", GeneratorSpec(n_shelves=MAX_SHELVES, n_cans=MAX_CANS, shelf_size=100.0),
+                            generator.Progress(stream))
+    assert len(load_problem(out).cans) == MAX_CANS
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == f"placed 0 of {MAX_CANS} cans ..." and lines[-1] == "loading g.rddl to check it ..."
+
+
+def drafts(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.startswith("."))
+
+
+def test_ctrl_c_prints_one_line_exits_130_and_leaves_no_draft_and_the_old_file(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "g.rddl"
+    out.write_text("the old file")
+    monkeypatch.setattr(generator, "load_problem", lambda path: (_ for _ in ()).throw(KeyboardInterrupt()))
+    assert main(["--out", str(out)]) == 130
+    assert capsys.readouterr().err == "interrupted; nothing written\n"
+    assert drafts(tmp_path) == [] and out.read_text() == "the old file"
+
+
+def test_a_terminated_generator_removes_its_draft(tmp_path, monkeypatch):
+    monkeypatch.setattr(generator, "load_problem", lambda path: signal.raise_signal(signal.SIGTERM))
+    previous = signal.signal(signal.SIGTERM, generator._terminated)
+    try:
+        with pytest.raises(SystemExit) as exited:
+            main(["--out", str(tmp_path / "g.rddl")])
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert exited.value.code == 128 + signal.SIGTERM and drafts(tmp_path) == []
+
+
+def test_a_draft_left_by_a_killed_generator_is_removed_by_the_next_run(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    left = tmp_path / f".g.rddl.{dead.pid}-0badf00d.rddl"
+    left.write_text("a draft of 8.9 MB")
+    mine = tmp_path / f".g.rddl.{os.getpid()}-0badf00d.rddl"  # a running process's draft stays
+    mine.write_text("in progress")
+    generate_instance(0, tmp_path / "g.rddl")
+    assert drafts(tmp_path) == [mine.name]
+
+
+def test_a_read_only_file_system_gives_one_line_naming_out_not_the_cleanups_error(tmp_path, capsys, monkeypatch):
+    def read_only(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(Path, "write_text", read_only)
+    monkeypatch.setattr(Path, "unlink", read_only)
+    out = tmp_path / "g.rddl"
+    assert main(["--out", str(out)]) == 2
+    assert capsys.readouterr().err == f"error: out: cannot write {out}: Read-only file system\n"
