@@ -19,7 +19,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 
-from tamp_mj import load_problem  # noqa: E402
+from tamp_mj import TampError, load_problem  # noqa: E402
 from tamp_mj.executor import CONTROL_PERIOD, Executor  # noqa: E402
 from tamp_mj.planners.reference import reference_plan  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
@@ -74,11 +74,17 @@ def median_row(name: str, runs: list[dict[str, float]]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--instance", default="1")
-    parser.add_argument("--runs", type=int, default=5)
-    parser.add_argument("--render-runs", type=int, default=3)
+    parser.add_argument("--instance", default="1", help="0..3 or the path of an instance file")
+    parser.add_argument("--runs", type=int, default=5, help="runs without rendering, at least 1 (a median needs one)")
+    parser.add_argument("--render-runs", type=int, default=3, help="runs with rendering, at least 1")
     args = parser.parse_args()
-    problem = load_problem(args.instance)
+    for option, value in (("--runs", args.runs), ("--render-runs", args.render_runs)):
+        if value < 1:
+            parser.error(f"{option}: must be at least 1, got {value}")
+    try:
+        problem = load_problem(args.instance)
+    except TampError as error:
+        parser.error(f"--instance: {error}")
     plan = reference_plan(problem)
     plain, stepping = [], []
     # Interleaved, so that both see the same load on a shared machine.

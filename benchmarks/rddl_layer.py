@@ -64,8 +64,10 @@ def row(instance: int, runs: int) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--runs", type=int, default=5, help="runs per measurement, at least 1 (a median needs one)")
     args = parser.parse_args()
+    if args.runs < 1:
+        parser.error(f"--runs: must be at least 1, got {args.runs}")
     print("| instance | load ms | bare pyRDDLGym steps/s | Simulator steps/s | strict steps/s | reference plan ms | plan steps |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     for instance in range(4):
