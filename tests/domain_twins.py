@@ -43,7 +43,7 @@ def stochastic_twin(base: str, tip_to_can: str) -> list[str]:
     return _substitute(lines, r"pick-up-success\(\?c\) = pick-up-conditions\(\?c\);", lambda match: [
         "pick-up-probability(?c) = max[0.0, min[1.0,",
         f"1.0 - PICK_UP_DECAY * ({tip_to_can})]];",
-        "pick-up-success(?c) = pick-up-conditions(?c) ^ Bernoulli(pick-up-probability(?c));",
+        "pick-up-success(?c) = if (pick-up-conditions(?c)) then Bernoulli(pick-up-probability(?c)) else false;",
     ])
 
 

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tamp_mj import Simulator
+from tamp_mj import Simulator, load_problem
 from tamp_mj import actions as A
+from tamp_mj.rddl_files import RDDL_DIR
 
 # Bounds are in standard errors: a correct domain fails one of these checks
 # with probability well under 1e-4.
@@ -79,3 +81,40 @@ def test_the_same_seed_gives_the_same_trajectory(instance0_stochastic):
 
     assert trajectory(5) == trajectory(5)
     assert trajectory(5) != trajectory(6)
+
+
+STOCHASTIC_FILES = sorted(RDDL_DIR.glob("*stochastic*.rddl")) + sorted((Path(__file__).parent / "data").glob("*stochastic*.rddl"))
+SHORT_CIRCUITING = {("boolean", "^"), ("boolean", "|"), ("boolean", "=>"), ("aggregation", "exists"), ("aggregation", "forall")}
+
+
+def draws_inside_short_circuits(expression, inside=None):
+    """(operator, draw) for each random draw that stands somewhere inside a conjunction, disjunction, implication or quantifier."""
+    etype = getattr(expression, "etype", None)
+    if etype is None:
+        return
+    if etype[0] == "randomvar" and inside is not None:
+        yield inside, etype[1]
+    if etype in SHORT_CIRCUITING:
+        inside = inside or etype[1]
+    for argument in expression.args if isinstance(expression.args, (list, tuple)) else []:
+        yield from draws_inside_short_circuits(argument[1] if isinstance(argument, tuple) else argument, inside)
+
+
+@pytest.mark.parametrize("path", STOCHASTIC_FILES, ids=lambda p: p.name)
+def test_no_random_draw_stands_inside_a_conjunction_disjunction_or_quantifier(path):
+    # rddlsim evaluates every term of a conjunction twice (once for an early exit), so a draw there is sampled twice.
+    model = load_problem(0, path).model
+    expressions = {name: expression for name, (_, expression) in model.cpfs.items()} | {"reward": model.reward}
+    found = {name: list(draws_inside_short_circuits(expression)) for name, expression in expressions.items()}
+    assert {name: hits for name, hits in found.items() if hits} == {}
+    assert any(name == "pick-up-success" for name in found), "the pick-up's draw is where this test looks"
+
+
+def test_the_check_finds_a_draw_inside_a_conjunction(tmp_path):
+    path = tmp_path / "domain.rddl"
+    path.write_text(STOCHASTIC_FILES[0].read_text().replace(
+        "if (pick-up-conditions(?c)) then Bernoulli(pick-up-probability(?c)) else false",
+        "pick-up-conditions(?c) ^ Bernoulli(pick-up-probability(?c))",
+    ))
+    model = load_problem(0, path).model
+    assert list(draws_inside_short_circuits(model.cpfs["pick-up-success"][1])) == [("^", "Bernoulli")]
