@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import queue
 import threading
 from pathlib import Path
@@ -16,6 +17,12 @@ from tamp_mj.render.panel import StatePanel
 from tamp_mj.render.view import CAMERA, HEIGHT, WIDTH, SceneView
 from tamp_mj.scene import Scene
 from tamp_mj.symbolic_state import SymbolicState
+
+# imageio-ffmpeg starts ffmpeg with preexec_fn=os.setpgrp, to keep Ctrl-C from it. A preexec_fn makes
+# subprocess fork and run Python in the child, which can deadlock a process running JAX's threads (JAX
+# warns at each such fork). Without it, subprocess starts ffmpeg by vfork and exec and runs no Python in
+# the child; Ctrl-C then reaches ffmpeg too, which matters only to a run that is stopping anyway.
+os.environ.setdefault("IMAGEIO_FFMPEG_NO_PREVENT_SIGINT", "1")
 
 ENCODER_OPTIONS = ("-preset", "ultrafast", "-threads", "1")
 """x264's fastest preset, one thread: a third of the default's CPU time per frame at a slightly higher
