@@ -51,7 +51,10 @@ def _redeliver(hook):
 
 @contextlib.contextmanager
 def catch_interrupts() -> Iterator[None]:
-    """Within this block Ctrl-C always ends in a KeyboardInterrupt that reaches the block's code (main thread only)."""
+    """Within this block Ctrl-C always ends in a KeyboardInterrupt that reaches the block's code (in the main thread; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signals reach only the main thread
+        return
     _pending.clear()
     previous_handler = signal.signal(signal.SIGINT, _on_sigint)
     previous_hook = sys.unraisablehook
@@ -73,6 +76,9 @@ def check() -> None:
 @contextlib.contextmanager
 def deferred() -> Iterator[None]:
     """Within this block Ctrl-C only sets the flag that `check` reads: for work that must not stop half-way (a commit, a clean-up)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
     previous_handler = signal.signal(signal.SIGINT, _on_sigint_later)
     try:
         yield

@@ -8,11 +8,13 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pytest
 
+from tamp_mj import interrupts
 from tamp_mj.output_dir import MANIFEST
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -81,3 +83,19 @@ def test_ctrl_c_while_jax_loads_and_compiles_stops_the_run_with_130_and_leaves_o
     assert child.returncode == 130, err
     assert err.strip().splitlines()[-1].startswith("interrupted")
     assert snapshot(out) == before
+
+
+def test_the_guards_do_nothing_outside_the_main_thread():
+    errors = []
+
+    def guarded():
+        try:
+            with interrupts.catch_interrupts(), interrupts.deferred():
+                interrupts.check()
+        except Exception as error:  # signal.signal raises ValueError outside the main thread
+            errors.append(error)
+
+    thread = threading.Thread(target=guarded)
+    thread.start()
+    thread.join()
+    assert errors == []
