@@ -10,13 +10,18 @@ from tamp_mj.planners.tamp.task import State
 
 
 def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
-    """Zeroes every move component the exact model ignores (a blocked axis), and drops moves that do nothing."""
+    """Zeroes every move component the exact model ignores (a blocked axis), and drops steps that do nothing.
+
+    Cutting a detour can leave a step whose action no longer applies where it now stands.
+    """
     task = dynamics.task
     tidied, state = [], start
     for step in steps:
         outcome = after(dynamics, state, step)
+        if same_state(task, outcome, state):
+            continue
         if step.is_move:
-            if step.move is None or same_state(task, outcome, state):
+            if step.move is None:
                 continue
             for d in np.flatnonzero(step.move):
                 zeroed = step.move.copy()

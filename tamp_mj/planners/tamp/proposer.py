@@ -111,8 +111,9 @@ class MoveProposer:
         snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
             ok = starts[i][works[i]]
-            # The shortest working move first: it disturbs the least of what the plan has not planned yet.
-            ok = ok[np.argsort(np.abs(ok).sum(axis=1), kind="stable")]
+            if boolean is not None:
+                # The shortest working move first: it disturbs the least of what the plan has not planned yet.
+                ok = ok[np.argsort(np.abs(ok).sum(axis=1), kind="stable")]
             found = [Proposal(m, 0, "sampling") for m in ok]
             snapped = [Proposal(m, None, "snapping") for m in snaps.get(i, ())]
             if boolean is None or variants:

@@ -166,7 +166,9 @@ class Search:
                 follow_up = self._follow_up(node)
                 if follow_up is not None:
                     entry = (node.h, follow_up[0], node.g, next(counter), follow_up[1], node)
-                    heapq.heappush(gradient_queue if follow_up[1] == GRADIENT else frontier, entry)
+                    # Moves alone (a domain without booleans) have no cheaper source of direction than the gradient.
+                    aside = follow_up[1] == GRADIENT and None not in node.pending
+                    heapq.heappush(gradient_queue if aside else frontier, entry)
             if self.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
                 print(f"[jaxplan] search: {counts[EXPAND]} expanded, {generated} generated, best h {best_h:g}, "
