@@ -211,3 +211,84 @@ def test_a_plan_found_by_the_planner_is_executed_by_the_exact_simulator_step_by_
     simulator = Simulator(problem)
     transitions = [simulator.step(action, strict=True) for action in result.actions]
     assert transitions[-1].goal_reached and not any(t.goal_reached for t in transitions[:-1])
+
+
+def test_crowded_layouts_are_planned_with_the_reference_planner_unavailable_and_executed_in_physics_consistently():
+    script = textwrap.dedent("""
+        import json, sys, tempfile
+        from pathlib import Path
+        sys.modules["tamp_mj.planners.reference"] = None  # importing it now raises ImportError
+        from tamp_mj import load_problem
+        from tamp_mj.episode import ExecutorWorld, run_episode
+        from tamp_mj.generator import SPACE, GeneratorSpec, generate_instance
+        from tamp_mj.planners import get_planner
+        plan = get_planner("jaxplan")
+        folder = Path(tempfile.mkdtemp())
+        layouts = {"4 shelves x 8 cans": (1, GeneratorSpec(n_shelves=4, n_cans=8)),
+                   "touching on edges": (0, SPACE["touching on edges"])}
+        out = {}
+        for name, (seed, spec) in layouts.items():
+            problem = load_problem(generate_instance(seed, folder / "crowded.rddl", spec))
+            result = plan(problem, None, 0, {"progress": False, "time_limit": 120})
+            episode = run_episode(ExecutorWorld.build(problem), lambda state, calls: result, horizon=problem.horizon)
+            out[name] = {"success": result.info["success"], "steps": len(result.actions),
+                         "executed": len(episode.steps), "goal": episode.goal_reached,
+                         "consistent": sum(step.consistent for step in episode.steps)}
+        print(json.dumps(out))
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=900,
+                          cwd=PACKAGE.parents[2], env={**__import__("os").environ, "MUJOCO_GL": "egl"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    for name, run in out.items():
+        assert run["success"] and run["goal"], (name, run)
+        assert run["executed"] == run["steps"] == run["consistent"], (name, run)
+
+
+def test_a_search_out_of_time_raises_a_planning_error_carrying_what_it_spent_and_stops_within_a_second():
+    from tamp_mj.errors import PlanningError
+
+    task = _task(load_problem(str(PACKAGE.parents[2] / "tests" / "data" / "tight_3x3.rddl")))
+    with pytest.raises(PlanningError, match="time limit") as failure:
+        plan_task(task, None, 0, {"progress": False, "time_limit": 2.0})
+    info = failure.value.info
+    assert info["search"]["stopped"] == "time limit of 2 s reached" and info["search"]["expanded"] > 0
+    assert 2.0 <= info["search"]["seconds"] < 3.0
+    assert info["proposer"]["sampled"] > 0
+
+
+def test_where_sampling_finds_every_move_the_gradient_is_never_run_nor_the_relaxed_model_compiled():
+    from tamp_mj.planners.tamp.compiled import cached, task_key
+
+    task = _task(load_problem(1))
+    result = plan_task(task, None, 0, {"progress": False})
+    assert result.info["success"] and result.info["proposer"]["refined"] == 0
+    assert result.info["proposer"]["gradient_iterations"] == 0 and "gradient" not in result.info["moves_by_origin"]
+    dynamics = cached(("dynamics",) + task_key(task) + (1.0,), lambda: None)
+    assert dynamics._relaxed is None
+
+
+def test_instances_with_the_same_object_counts_share_programs_that_give_each_its_own_exact_steps(tmp_path):
+    from tamp_mj.generator import GeneratorSpec, generate_instance
+    from tamp_mj.planners.tamp import compiled, dynamics
+
+    spec = GeneratorSpec(n_shelves=2, n_cans=3)
+    first, second = (_task(load_problem(generate_instance(seed, tmp_path / f"g{seed}.rddl", spec))) for seed in (0, 1))
+    shared = (dynamics.Dynamics(first, 1.0), dynamics.Dynamics(second, 1.0))[1]
+    assert shared._programs is not shared
+    rng = np.random.default_rng(0)
+    rows = 64
+    states = batch_states([second.initial], second.state_names, rows)
+    moves = rng.normal(0.0, 3.0, (rows, shared.dims))
+    booleans = {n: np.zeros((rows,) + second.action_shape(n), bool) for n in shared.boolean_names}
+    for i in range(rows):
+        b = second.booleans[rng.integers(len(second.booleans))]
+        booleans[b.name][(i,) + b.index] = True
+    has_boolean = rng.random(rows) < 0.7
+    dynamics._programs.clear()
+    compiled._steps.clear()
+    own = dynamics.Dynamics(second, 1.0)
+    assert own._programs is own
+    for a, b in zip(shared.macro(states, moves, booleans, has_boolean), own.macro(states, moves, booleans, has_boolean)):
+        for name in (a if isinstance(a, dict) else {"": a}):
+            assert np.array_equal(a[name] if name else a, b[name] if name else b)

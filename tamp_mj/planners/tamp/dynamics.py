@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import time
 
 import jax
 import jax.numpy as jnp
@@ -56,6 +57,17 @@ class Dynamics:
                 self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
             while len(_programs) > _PROGRAMS_KEPT:
                 _programs.pop(next(iter(_programs)))
+            self._trace_seconds = self._warm_up() if self._programs is self else 0.0
+
+    def _warm_up(self) -> float:
+        """Traces and compiles the exact programs now, so that a search's clock does not run through their compiles."""
+        started = time.perf_counter()
+        rows = 1
+        states = {n: np.asarray(v)[None] for n, v in self.task.initial.items()}
+        booleans = {n: np.zeros((rows,) + self.task.action_shape(n), bool) for n in self.boolean_names}
+        self.macro(states, np.zeros((rows, self.dims)), booleans, np.zeros(rows, bool))
+        self.step(states, np.zeros((rows, self.dims)), booleans)
+        return time.perf_counter() - started
 
     @property
     def relaxed(self) -> CompiledModel:
@@ -80,8 +92,8 @@ class Dynamics:
 
     @property
     def compile_seconds(self) -> float:
-        """Seconds spent compiling the models so far (the relaxed one only once used)."""
-        return self.exact.seconds + (self._relaxed.seconds if self._relaxed is not None else 0.0)
+        """Seconds spent compiling the models and their exact programs so far (the relaxed one only once used)."""
+        return self.exact.seconds + self._trace_seconds + (self._relaxed.seconds if self._relaxed is not None else 0.0)
 
     # ---- moves as flat vectors ------------------------------------------------
 
