@@ -91,9 +91,11 @@ class Observer(Protocol):
 
 @dataclass
 class Timing:
-    """Wall-clock seconds spent stepping physics (reading back included) and in the observer."""
+    """Wall-clock seconds spent stepping physics (reading back and the arm's motion planning included), in
+    the arm's motion planning alone (IK and checks), and in the observer."""
 
     physics: float = 0.0
+    motion: float = 0.0
     observer: float = 0.0
     sim: float = 0.0
     physics_steps: int = 0
@@ -257,7 +259,9 @@ class Executor:
     def _perform(self, primitive: Primitive, before: SymbolicState, after: SymbolicState) -> str | None:
         """Asks the arm for the primitive's motion and drives it; the refusal's outcome if the arm cannot,
         with the arm left where it was (the step's mismatches then name the fluent it breaks)."""
+        started = time.perf_counter()
         motion = self.rig.motion(primitive, before, after, self.ctrl)
+        self.timing.motion += time.perf_counter() - started
         if isinstance(motion, Refusal):
             self._refusals.append(motion)
             self._settle()

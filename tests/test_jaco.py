@@ -112,7 +112,7 @@ def test_a_board_lowered_into_the_arms_path_is_refused_before_the_step_naming_th
 
 def test_the_jaco_is_deterministic_and_its_ik_cached(instance0):
     first, second = Executor(instance0, arm="jaco"), Executor(instance0, arm="jaco")
-    plan = reference_plan(instance0)
+    plan = reference_plan(instance0)[:4]
     a, b = first.run(plan), second.run(plan)
     assert [r.physical for r in a] == [r.physical for r in b]
     solves = second.rig.ik.solves

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import mujoco
 import numpy as np
 
@@ -43,6 +45,8 @@ class PoseIK:
         self.cache: dict[tuple, np.ndarray | None] = {}
         self.solves = 0
         self.iterations = 0
+        self.seconds = 0.0
+        """Solves run (cache misses), their iterations and wall seconds: the benchmark's IK cost."""
 
     def solve(self, target: np.ndarray, rail: float, lift: float, seed: np.ndarray) -> np.ndarray | None:
         """The joints that put the pinch site at `target`, hand down; None if none is found within the limits."""
@@ -50,7 +54,9 @@ class PoseIK:
         if key in self.cache:
             cached = self.cache[key]
             return None if cached is None else cached.copy()
+        started = time.perf_counter()
         solved = self._solve(np.asarray(target, float), rail, lift, np.asarray(seed, float))
+        self.seconds += time.perf_counter() - started
         self.cache[key] = solved
         return None if solved is None else solved.copy()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import time
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -226,6 +227,8 @@ class Clearance:
         self.arm_qpos = rig.arm_qpos
         self.fingers = [int(model.jnt_qposadr[model.joint(f"{PREFIX}hand/{f}").id]) for f in FINGERS]
         self.openings: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        self.checks, self.seconds = 0, 0.0
+        """Poses checked and their wall seconds: the benchmark's cost of the clearance check."""
 
     def finger_angles(self, rail: float, lift: float, joints: np.ndarray, can: str) -> tuple[np.ndarray, np.ndarray]:
         """Each finger's angle (rad) around `can` (FINGER_SLACK off it) and closed on it (SQUEEZE past touching),
@@ -274,6 +277,15 @@ class Clearance:
     def obstacle(self, rail: float, lift: float, joints: np.ndarray, grip: np.ndarray, state: SymbolicState,
                  held: str | None, ignored: str | None) -> str | None:
         """'board s2' or 'can c1' if the arm or the held can comes within CLEARANCE of it, else None."""
+        started = time.perf_counter()
+        try:
+            return self._obstacle(rail, lift, joints, grip, state, held, ignored)
+        finally:
+            self.checks += 1
+            self.seconds += time.perf_counter() - started
+
+    def _obstacle(self, rail: float, lift: float, joints: np.ndarray, grip: np.ndarray, state: SymbolicState,
+                  held: str | None, ignored: str | None) -> str | None:
         model, data, layout = self.model, self.data, self.rig.layout
         self._place(rail, lift, joints, grip)
         for can, address in self.can_qpos.items():
