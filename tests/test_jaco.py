@@ -3,6 +3,10 @@ and each step the Jaco cannot do reported as what it is."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -12,10 +16,13 @@ from tamp_mj import actions as A
 from tamp_mj.arms.jaco import ARM_JOINTS, PREFIX
 from tamp_mj.arms.jaco_layout import MAX_SCALE, REACH_SPAN, jaco_scale
 from tamp_mj.executor import Executor
+from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.scene import build_scene
 
 from layouts import write_instance
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def mirrored_to_the_goal(problem) -> Executor:
@@ -118,3 +125,47 @@ def test_the_jaco_is_deterministic_and_its_ik_cached(instance0):
     solves = second.rig.ik.solves
     Executor(instance0, scene=second.scene).run(plan)
     assert second.rig.ik.solves == solves  # the same scene's rig solved every waypoint already
+
+
+@pytest.mark.parametrize("region, seed", [("corners and edges", 1), ("touching", 0), ("5 x 20", 0), ("arm 2", 0)])
+def test_instances_drawn_from_the_legal_space_are_realised_by_the_jaco(region, seed, tmp_path):
+    # A few regions in CI; benchmarks/physics_space.py --arm jaco draws five instances from every region.
+    mirrored_to_the_goal(load_problem(generate_instance(seed, tmp_path / "drawn.rddl", SPACE[region])))
+
+
+def test_the_command_line_refuses_a_can_too_thin_for_the_jacos_hand_in_one_line(tmp_path):
+    path = write_instance(tmp_path / "thin.rddl", [(0, 2.0, 2.0, 0.5, 1.0), (1, 4.0, 4.0, 1.0, 1.0)])
+    done = subprocess.run(
+        [sys.executable, "-m", "tamp_mj.run", f"instance={path}", "arm=jaco", f"out={tmp_path / 'out'}", "render=false"],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, done.stderr
+    assert str(path) in lines[0] and "SIZE_X_c(c0): 0.5 units is too small for the Jaco's hand" in lines[0]
+    assert not (tmp_path / "out" / "report.json").exists()
+
+
+def test_a_grasp_whose_fingers_would_hit_a_neighbour_is_refused_at_its_step_naming_holding(tmp_path):
+    # The domain lets c1 stand 0.2 units (1 cm) beside c0; the Jaco's open fingers reach 2 cm past a can's side.
+    path = write_instance(tmp_path / "close.rddl", [(0, 2.0, 2.0, 1.0, 1.0), (0, 3.2, 2.0, 1.0, 1.0), (1, 6.0, 6.0, 1.0, 1.0)])
+    executor = Executor(load_problem(path), arm="jaco")
+    for action in (A.move(2, 0), A.extend(), A.move(0, 2)):
+        assert executor.step(action).consistent
+    record = executor.step(A.pick_up("c0"))
+    assert record.outcome == "collision with can c1"
+    assert record.mismatches[0].fluent == "holding(c0)" and record.mismatches[0].when == "refused: collision with can c1"
+    assert not record.physical["holding(c0)"] and record.physical["on-shelf(c0, s1)"]  # nothing was sent
+
+
+def test_the_physics_environment_runs_the_jaco_when_asked(tmp_path):
+    import gymnasium as gym
+
+    import tamp_mj.envs  # noqa: F401  (registers the environments)
+
+    env = gym.make("tamp_mj/CanStoragePhysics-v0", instance=0, arm="jaco")
+    env.reset(seed=0)
+    assert env.unwrapped.world.scene.arm_name == "jaco"
+    _, _, terminated, truncated, info = env.step(env.unwrapped.actions.encode(A.move(2, 0)))
+    assert info["mirror"]["consistent"] and not (terminated or truncated)
+    with pytest.raises(ValueError, match="arm: unknown arm 'kuka'"):
+        gym.make("tamp_mj/CanStoragePhysics-v0", instance=0, arm="kuka")
