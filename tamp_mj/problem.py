@@ -164,8 +164,9 @@ def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
         raise InstanceError(instance, _field_of(error, "objects"), _library_message(error)) from error
 
 
-def load_problem(instance: int | str | Path, domain: str | Path = "deterministic") -> Problem:
-    """Loads and validates an instance (0 to 3 or a path) of a domain (a name of rddl_files.DOMAINS or a path)."""
+def load_problem(instance: int | str | Path, domain: str | Path = "deterministic", arm: str | None = None) -> Problem:
+    """Loads and validates an instance (0 to 3 or a path) of a domain (a name of rddl_files.DOMAINS or a path);
+    with `arm` (tamp_mj.arms.ARMS), also that arm's physical limits."""
     dom, inst = domain_path(domain), instance_path(instance)
     model = _read_model(dom, inst)
     if model.domain_name != "can_storage":
@@ -203,4 +204,8 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
     violation = next(state_violations(problem, problem.initial), None)
     if violation is not None:
         raise InstanceError(inst, *violation)
+    if arm is not None:
+        from tamp_mj.arms import get_arm  # the arms lay problems out: imported here, not at the top
+
+        get_arm(arm).check_limits(problem)
     return problem

@@ -78,7 +78,10 @@ def test_a_can_too_thin_for_the_jacos_fingers_is_refused_naming_the_file_and_the
     with pytest.raises(InstanceError, match=r"SIZE_Y_c\(c0\): 0.5 units is too small for the Jaco's hand") as refused:
         build_scene(problem, "jaco")
     assert str(path) in str(refused.value)
+    with pytest.raises(InstanceError, match=r"SIZE_Y_c\(c0\): 0.5 units is too small for the Jaco's hand"):
+        load_problem(path, arm="jaco")
     build_scene(problem, "gantry")  # the gantry's pads fit
+    load_problem(path, arm="gantry")
 
 
 def test_a_can_pushed_between_steps_is_reported_at_the_step_it_moved(instance0):
