@@ -5,13 +5,12 @@ from __future__ import annotations
 import mujoco
 
 from tamp_mj.executor import Executor
-from tamp_mj.layout import METRES_PER_UNIT
 
 
 def push(executor: Executor, can: str, units: float) -> None:
     """Moves a can in x, as a bump between two steps would."""
     address = executor.model.jnt_qposadr[executor.model.joint(f"can_{can}").id]
-    executor.data.qpos[address] += units * METRES_PER_UNIT
+    executor.data.qpos[address] += units * executor.scene.layout.scale
     mujoco.mj_forward(executor.model, executor.data)
 
 

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from tamp_mj import InstanceError, load_problem
+from tamp_mj import InstanceError, load_problem, run
 from tamp_mj import actions as A
 from tamp_mj.arms.jaco import ARM_JOINTS, PREFIX
 from tamp_mj.arms.jaco_layout import MAX_SCALE, REACH_SPAN, jaco_scale
@@ -20,6 +20,7 @@ from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.scene import build_scene
 
+from bumps import bumped_before_replanning
 from layouts import write_instance
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -172,3 +173,55 @@ def test_the_physics_environment_runs_the_jaco_when_asked(tmp_path):
     assert info["mirror"]["consistent"] and not (terminated or truncated)
     with pytest.raises(ValueError, match="arm: unknown arm 'kuka'"):
         gym.make("tamp_mj/CanStoragePhysics-v0", instance=0, arm="kuka")
+
+
+def faulty_before(step: int, plant) -> type[Executor]:
+    """An executor that plants a fault in physics once, just before step `step` is predicted."""
+
+    class Faulty(Executor):
+        def step(self, action):
+            if len(self.records) == step:
+                plant(self)
+            return super().step(action)
+
+    return Faulty
+
+
+def drop(executor: Executor) -> None:
+    """The held can's weld off and frictionless fingers: the hand can no longer hold it."""
+    executor.data.eq_active[executor.scene.welds["c0"]] = 0
+    fingers = list(executor.rig.grip_geoms)
+    executor.model.geom_priority[fingers] = 1
+    executor.model.geom_friction[fingers] = 0.0
+
+
+def lower_board_s2(executor: Executor) -> None:
+    """Board s2 lowered 30 cm, into the slab the arm swings in over s1, in physics and in the planner's copy."""
+    for model in (executor.model, executor.rig.clearance.model):
+        model.geom_pos[executor.scene.board_geoms["s2"], 2] -= 0.3
+
+
+def run_closed_loop(monkeypatch, tmp_path, executor: type[Executor], *extra: str):
+    monkeypatch.setattr(run, "Executor", executor)
+    options = run.parse_args(["instance=0", "arm=jaco", "replan=1", "render=false", f"out={tmp_path}", *extra])
+    return run.execute(options, log=lambda *a, **k: None)
+
+
+def test_with_replan_1_a_can_pushed_before_replanning_is_caught_at_its_step_and_the_jaco_replans_to_the_goal(monkeypatch, tmp_path):
+    result = run_closed_loop(monkeypatch, tmp_path, bumped_before_replanning(3))
+    late = [m for r in result.records for m in r.mismatches]
+    assert [(m.step, m.fluent, m.when) for m in late] == [(2, "x_position_c(c1)", "before replanning")]
+    assert result.goal_reached and result.goal_reached_in_physics and not result.success
+
+
+def test_with_replan_1_a_can_dropped_from_the_hand_is_caught_at_the_step_it_fell(monkeypatch, tmp_path):
+    result = run_closed_loop(monkeypatch, tmp_path, faulty_before(4, drop), "on_mismatch=stop")
+    first = next(r for r in result.records if not r.consistent)
+    assert first.step == 4 and "holding(c0)" in {m.fluent for m in first.mismatches}
+
+
+def test_with_replan_1_a_board_moved_into_the_arms_path_is_refused_at_its_step(monkeypatch, tmp_path):
+    result = run_closed_loop(monkeypatch, tmp_path, faulty_before(1, lower_board_s2), "on_mismatch=stop")
+    first = next(r for r in result.records if not r.consistent)
+    assert first.step == 1 and first.outcome == "collision with board s2"
+    assert first.mismatches[0].when == "refused: collision with board s2"
