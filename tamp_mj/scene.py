@@ -19,9 +19,6 @@ BASE_MODEL = Path(__file__).resolve().parent.parent / "models" / "rack.xml"
 HAND_CAMERA = "hand"
 """The camera that rides the arm's lift and looks at its hand: a view into the working shelf."""
 
-JACO_POST_SETBACK = 0.08
-"""Metres the Jaco's rack's posts stand out from the boards' corners, clear of its hand (9 cm across)."""
-
 CAMERA_SETBACK = 0.2
 """The overview cameras frame the rack from this far (m) in front of the safe position."""
 
@@ -57,7 +54,7 @@ def build_spec(problem: Problem, arm: Arm) -> tuple[mujoco.MjSpec, Layout]:
     layout = arm.make_layout(problem)
     spec = mujoco.MjSpec.from_file(str(BASE_MODEL))
     arm.build(spec, layout)
-    _add_shelves(spec, layout, arm.name)
+    _add_shelves(spec, layout, arm)
     _add_cans(spec, layout, arm)
     _aim_cameras(spec, layout)
     body, position = arm.hand_camera(layout)
@@ -88,12 +85,8 @@ def build_scene(problem: Problem, arm: str = DEFAULT_ARM) -> Scene:
     )
 
 
-def _add_shelves(spec: mujoco.MjSpec, layout: Layout, arm: str) -> None:
-    """One board per shelf, bottom-up in instance order, held by corner posts.
-
-    The Jaco's elbow swings out beside the rack, so its rack stands on its back posts only, and those
-    stand JACO_POST_SETBACK out from the boards' corners: the hand, wider than a can's footprint, reaches
-    past the shelf's edges over a can in a corner."""
+def _add_shelves(spec: mujoco.MjSpec, layout: Layout, arm: Arm) -> None:
+    """One board per shelf, bottom-up in instance order, held by corner posts where the arm allows them."""
     frame = spec.worldbody.add_body(name="shelf_frame")
     half_x, half_y = 0.5 * layout.shelf_width, 0.5 * layout.shelf_depth
     for shelf, top in layout.board_tops.items():
@@ -103,8 +96,8 @@ def _add_shelves(spec: mujoco.MjSpec, layout: Layout, arm: str) -> None:
             material="wood",
         )
     height = layout.top
-    rows = (1,) if arm == "jaco" else (0, 1)
-    setback = JACO_POST_SETBACK if arm == "jaco" else 0.0
+    rows = (0, 1) if arm.front_posts else (1,)
+    setback = arm.post_setback
     for i, (x, y) in enumerate((sx, sy) for sx in (-1, 1) for sy in rows):
         frame.add_geom(
             name=f"post_{i}", default=spec.find_default("world"), type=mujoco.mjtGeom.mjGEOM_BOX,

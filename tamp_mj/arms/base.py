@@ -97,6 +97,12 @@ class Arm(Protocol):
     hand_body: str
     """The full name of the body a grasp weld ties a can to."""
 
+    front_posts: bool
+    """Whether the rack may stand on posts at its front corners (an arm that swings out beside the rack may not)."""
+
+    post_setback: float
+    """Metres the rack's posts stand out from the boards' corners, clear of the arm's hand."""
+
     def check_limits(self, problem: Problem) -> None:
         """InstanceError naming the file, the fluent and the reason if this arm cannot realise `problem`."""
 

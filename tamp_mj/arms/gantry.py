@@ -118,6 +118,8 @@ class Gantry:
 
     name = "gantry"
     hand_body = PREFIX + "hand"
+    front_posts = True
+    post_setback = 0.0
 
     def check_limits(self, problem: Problem) -> None:
         """The pads' limit on a can's side (tamp_mj.limits)."""

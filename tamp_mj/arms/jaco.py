@@ -4,9 +4,10 @@ The arm is mounted on its side, its base axis pointing at the shelves, so that i
 elbow turn about vertical axes: the upper arm and forearm swing in one horizontal slab above the
 cans, the wrist points the hand straight down, and only the fingers come down among the cans,
 around the one they grasp. That is the approach from above (docs/physics.md says why not from the
-front). The rail follows the pinch site's x at a fixed offset and the lift holds the shoulder at a
-fixed height over the working shelf's board, so inverse kinematics solves the six arm joints for
-the pinch site's full pose: one solution per target, which is what makes it cacheable.
+front). The rail follows the pinch site's x at an offset set by how far ahead the pinch site is
+(jaco_layout.rail_offset), and the lift holds the shoulder at a fixed height over the working
+shelf's board, so inverse kinematics solves the six arm joints for the pinch site's full pose: one
+solution per target, which is what makes it cacheable.
 """
 
 from __future__ import annotations
@@ -60,8 +61,6 @@ SQUEEZE = 0.1
 finger presses with its own servo, so the three press alike and the closing hand does not push the can
 aside (one grip on all three fingers pushed it towards the lone thumb by up to 6 mm)."""
 
-
-
 LIFT_SPEED = 0.15
 JOINT_SPEED = 0.6
 RAIL_SPEED = 0.25
@@ -80,6 +79,10 @@ class Jaco:
 
     name = "jaco"
     hand_body = PREFIX + "hand/hand"
+    front_posts = False
+    """The elbow swings out beside the rack, even over the shelves' front corners."""
+    post_setback = 0.08
+    """The hand, 9 cm across, reaches past the shelf's edges over a can in a corner."""
 
     def check_limits(self, problem: Problem) -> None:
         """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.jaco_layout)."""
