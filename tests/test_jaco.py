@@ -51,9 +51,16 @@ def test_the_scale_fits_the_run_from_the_safe_position_to_the_back_edge_into_the
     assert build_scene(deep, "jaco").layout.shelf_depth == pytest.approx(20.0 * scale)
 
 
-@pytest.mark.parametrize("instance", [0, 1, 2, 3])
-def test_every_jaco_scene_is_healthy_at_rest_and_under_joint_noise(instance):
-    problem = load_problem(instance)
+HEALTH_SCENES = [0, 1, 2, 3, ("6 shelves", 0), ("5 x 20", 0), ("deep cans", 0), ("wide cans", 1), ("touching on edges", 0)]
+
+
+@pytest.mark.parametrize("instance", HEALTH_SCENES, ids=str)
+def test_every_jaco_scene_is_healthy_at_rest_and_under_joint_noise(instance, tmp_path):
+    if isinstance(instance, tuple):
+        region, seed = instance
+        problem = load_problem(generate_instance(seed, tmp_path / "drawn.rddl", SPACE[region]))
+    else:
+        problem = load_problem(instance)
     scene = build_scene(problem, "jaco")
     model, data = scene.model, scene.make_data()
     start = {can: data.xpos[body].copy() for can, body in scene.can_bodies.items()}
@@ -62,7 +69,7 @@ def test_every_jaco_scene_is_healthy_at_rest_and_under_joint_noise(instance):
     for can, body in scene.can_bodies.items():
         assert np.linalg.norm(data.xpos[body] - start[can]) < 0.0005, can
     assert min((float(data.contact.dist[i]) for i in range(data.ncon)), default=0.0) > -0.001
-    rng = np.random.default_rng(instance)
+    rng = np.random.default_rng(HEALTH_SCENES.index(instance))
     joints = [model.joint(PREFIX + j).id for j in ARM_JOINTS]
     for _ in range(3):
         noisy = scene.make_data()
