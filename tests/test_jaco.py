@@ -219,6 +219,7 @@ def test_with_replan_1_a_can_pushed_before_replanning_is_caught_at_its_step_and_
     late = [m for r in result.records for m in r.mismatches]
     assert [(m.step, m.fluent, m.when) for m in late] == [(2, "x_position_c(c1)", "before replanning")]
     assert result.goal_reached and result.goal_reached_in_physics and not result.success
+    assert run.report(result)["arm"] == "jaco"
 
 
 def test_with_replan_1_a_can_dropped_from_the_hand_is_caught_at_the_step_it_fell(monkeypatch, tmp_path):
