@@ -228,6 +228,7 @@ def test_crowded_layouts_are_planned_with_the_reference_planner_unavailable_and_
                    "touching on edges": (0, SPACE["touching on edges"])}
         out = {}
         for name, (seed, spec) in layouts.items():
+            # Both in one file, one after the other: the planner must not take the second for the first.
             problem = load_problem(generate_instance(seed, folder / "crowded.rddl", spec))
             result = plan(problem, None, 0, {"progress": False, "time_limit": 120})
             episode = run_episode(ExecutorWorld.build(problem), lambda state, calls: result, horizon=problem.horizon)

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import jax
@@ -63,7 +65,7 @@ def shape_signature(task: Task) -> tuple:
     signature share one traced step and the programs built on it.
     """
     counts = tuple(sorted((kind, len(objects)) for kind, objects in task.model.type_to_objects.items()))
-    return (str(task.domain_path), counts)
+    return (str(task.domain_path), _digest(task.domain_path), counts)
 
 
 _STEPS_KEPT = 8
@@ -147,8 +149,20 @@ def is_cached(key: tuple) -> bool:
 
 
 def task_key(task: Task) -> tuple:
-    """What a compiled function of `task` depends on: its files."""
-    return (str(task.domain_path), str(task.instance_path))
+    """What a compiled function of `task` depends on: its files, named and by content."""
+    return files_key(task.domain_path, task.instance_path)
+
+
+def files_key(domain: Path, instance: Path) -> tuple:
+    """A domain and an instance file by path and content: a file rewritten in place is a new task."""
+    return (str(domain), str(instance), _digest(domain), _digest(instance))
+
+
+def _digest(path: Path) -> str | None:
+    try:
+        return hashlib.sha1(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def batch_states(states: list[dict[str, np.ndarray]], names: tuple[str, ...], size: int) -> dict[str, np.ndarray]:

@@ -9,9 +9,10 @@ import numpy as np
 from pyRDDLGym.core.env import RDDLEnv
 
 from tamp_mj.actions import Action
+from tamp_mj.planners.tamp.compiled import task_key
 from tamp_mj.planners.tamp.task import State, Task
 
-_environments: dict[tuple[str, str], RDDLEnv] = {}
+_environments: dict[tuple, RDDLEnv] = {}
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class Verdict:
 
 def judge(task: Task, start: State, actions: Sequence[Action], seed: int) -> Verdict:
     """Runs `actions` from `start` in pyRDDLGym (noise drawn from `seed` in a stochastic model) until reward is earned."""
-    key = (str(task.domain_path), str(task.instance_path))
+    key = task_key(task)
     if key not in _environments:
         _environments[key] = RDDLEnv(task.model, None)
     env = _environments[key]

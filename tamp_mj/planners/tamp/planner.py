@@ -11,7 +11,7 @@ import numpy as np
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.tamp.can_storage_heuristic import CanStorageTransfers
-from tamp_mj.planners.tamp.compiled import batch_states, cached, is_cached, task_key
+from tamp_mj.planners.tamp.compiled import batch_states, cached, files_key, is_cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.exact_check import judge
 from tamp_mj.planners.tamp.options import OPTIONS, TampOptions
@@ -36,7 +36,7 @@ def plan_jaxplan(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
 ) -> PlanResult:
     """The registry's entry: plans for a can_storage problem from `state` (the initial state if None)."""
-    task = cached(("task",) + (str(problem.domain_path), str(problem.instance_path)),
+    task = cached(("task",) + files_key(problem.domain_path, problem.instance_path),
                   lambda: Task.from_model(problem.model, problem.domain_path, problem.instance_path))
     start = task.initial if state is None else state.to_fluents(problem.shelves, problem.cans)
     return plan_task(task, start, seed, options)

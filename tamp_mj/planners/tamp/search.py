@@ -133,6 +133,7 @@ class Search:
         counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
         generated = 0
         best_h, stalled = root.h, 0
+        last_stage = (EXPAND, 0.0)
         last_report = started
         stopped = "no state left to expand"
         while frontier or gradient_queue:
@@ -150,7 +151,9 @@ class Search:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
             stalled = 0 if use_gradient else stalled + 1
+            stage_started = time.perf_counter()
             children = self._stage(stage, batch, started + self.time_limit)
+            last_stage = (stage, time.perf_counter() - stage_started)
             for child, reward in children:
                 generated += 1
                 if reward > 0:
@@ -176,6 +179,11 @@ class Search:
         seconds = time.perf_counter() - started
         info = {"expanded": counts[EXPAND], "varied": counts[VARY], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
                 "generated": generated, "seconds": seconds, "stopped": stopped}
+        if seconds > self.time_limit + 1.0:
+            # A stage is not interrupted: say which one ran past the limit, and for how long it ran.
+            info["overrun"] = {"seconds": seconds - self.time_limit, "stage": last_stage[0], "stage_seconds": last_stage[1],
+                               "why": "a gradient batch runs to its end, and a process's first one includes the relaxed "
+                                      "model's trace and compile" if last_stage[0] == GRADIENT else "one stage ran long"}
         raise SearchFailed(f"{task.instance_path}: the search found no plan: {stopped} "
                            f"({counts[EXPAND]} states expanded in {seconds:.1f} s)", info)
 
