@@ -23,9 +23,6 @@ Heuristic = Callable[[dict], np.ndarray]
 # The stages of successor generation, cheapest first.
 EXPAND, VARY, SAMPLE, GRADIENT = "expand", "vary", "sample", "gradient"
 
-# Pops of the cheap frontier without a better h after which the gradient's queue is served.
-STALL = 100
-
 # Reals are rounded to this many decimals in a state's duplicate-detection key.
 KEY_DECIMALS = 6
 
@@ -98,9 +95,8 @@ class Search:
     frontier ranked behind every fresh state of the same h: moves before the booleans
     that worked alone (another place to put a can down), then fresh samples for what
     sampling missed (`retries` times). JaxPlan's gradient gets a state's requests last,
-    from a queue of its own that is served only when the cheap frontier is empty or has
-    gone STALL pops without a better h: it is paid only where sampling failed, and only
-    when the search has nothing cheaper to do.
+    from a queue of its own that is served only when the cheap frontier is empty: it is
+    paid only where sampling failed, and only when the search has nothing cheaper to do.
     """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
@@ -126,13 +122,14 @@ class Search:
         root = Node(start, 0, float(self.heuristic(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
         frontier = [(root.h, 0, 0, next(counter), EXPAND, root)]
-        # JaxPlan's gradient costs a second where a sampling costs milliseconds: its requests
-        # wait in a queue of their own, served when the cheap frontier runs dry or stalls.
+        # JaxPlan's gradient costs a second where a sampling costs milliseconds (minutes for its first
+        # compile on a loaded machine): its requests wait in a queue of their own, served when the
+        # cheap frontier runs dry.
         gradient_queue: list = []
         seen = {state_key(task, start): 0}
         counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
         generated = 0
-        best_h, stalled = root.h, 0
+        best_h = root.h
         last_stage = (EXPAND, 0.0)
         last_report = started
         stopped = "no state left to expand"
@@ -143,14 +140,13 @@ class Search:
             if time.perf_counter() - started > self.time_limit:
                 stopped = f"time limit of {self.time_limit:g} s reached"
                 break
-            use_gradient = gradient_queue and (not frontier or stalled >= STALL)
+            use_gradient = bool(gradient_queue) and not frontier
             queue = gradient_queue if use_gradient else frontier
             stage = queue[0][4]
             batch = []
             while queue and queue[0][4] == stage and len(batch) < self.expand_batch:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
-            stalled = 0 if use_gradient else stalled + 1
             stage_started = time.perf_counter()
             children = self._stage(stage, batch, started + self.time_limit)
             last_stage = (stage, time.perf_counter() - stage_started)
@@ -162,8 +158,7 @@ class Search:
                 if key in seen and seen[key] <= child.g:
                     continue
                 seen[key] = child.g
-                if child.h < best_h:
-                    best_h, stalled = child.h, 0
+                best_h = min(best_h, child.h)
                 heapq.heappush(frontier, (child.h, 0, child.g, next(counter), EXPAND, child))
             for node in batch:
                 follow_up = self._follow_up(node)
