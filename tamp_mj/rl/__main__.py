@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from tamp_mj.rl.train import RunConfig
 
 USAGE = """usage:
-  python -m tamp_mj.rl train    [instance=2] [domain=deterministic] [algo=ppo|dqn] [steps=200000] [shaped=1.0] [seed=0] [out=runs/rl]
+  python -m tamp_mj.rl train    [instance=2] [domain=deterministic] [algo=ppo|dqn|ppo-jax] [steps=200000] [shaped=1.0] [seed=0] [out=runs/rl]
   python -m tamp_mj.rl evaluate [the run's keys above] [seeds=20] [worlds=symbolic,physics] [domains=deterministic,stochastic]
   python -m tamp_mj.rl report   [out=runs/rl] [png=docs/rl/learning_curves.png]"""
 
@@ -36,7 +36,7 @@ def _folder(value: str) -> None:
 RUN_OPTIONS: dict[str, Option] = {
     "instance": text("0..3 (the paper's instances) or the path of an instance file"),
     "domain": text(f"{', '.join(DOMAINS)} or the path of a domain file"),
-    "algo": choice("the learner", *HYPERPARAMETERS),
+    "algo": choice("the learner", *HYPERPARAMETERS, "ppo-jax"),
     "steps": integer("training steps", minimum=1),
     "shaped": real("the scale of the shaped reward (0: the domain's reward alone)", minimum=0.0),
     "seed": integer("the learner's and the environments' seed", minimum=0, maximum=MAX_SEED),
@@ -109,7 +109,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             config = run_config(values)
             summary = train(config)
             print(json.dumps({k: summary[k] for k in ("wall_seconds", "steps_per_second", "episodes", "training_successes")}))
-            print(f"wrote {config.folder}/model.zip, curve.png, curve.json and train.json", file=sys.stderr)
+            model = "model.msgpack, policy.json" if config.algo == "ppo-jax" else "model.zip"
+            print(f"wrote {config.folder}/{model}, curve.png, curve.json and train.json", file=sys.stderr)
         elif command == "evaluate":
             from tamp_mj.rl.evaluate import evaluate, table
 

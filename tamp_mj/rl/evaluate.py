@@ -40,10 +40,15 @@ def evaluate(config: RunConfig, seeds: int, worlds: Sequence[str], domains: Sequ
     for world in worlds:
         if world not in WORLDS:
             raise UsageError("worlds", f"must name {' or '.join(WORLDS)}, got {world!r}")
-    path = config.folder / "model.zip"
-    if not path.is_file():
-        raise UsageError("model", f"{path}: no such file; train this run first")
-    model = learner_class(config.algo).load(path, device="cpu")
+    if config.algo == "ppo-jax":
+        from tamp_mj.rl.jax.policy import MODEL, JaxPolicy
+
+        path, model = config.folder / MODEL, JaxPolicy.load(config.folder)
+    else:
+        path = config.folder / "model.zip"
+        if not path.is_file():
+            raise UsageError("model", f"{path}: no such file; train this run first")
+        model = learner_class(config.algo).load(path, device="cpu")
     results: dict[str, Any] = {"run": config.name, "model": str(path), "seeds": seeds, "evaluations": []}
     for world in worlds:
         for domain in domains:

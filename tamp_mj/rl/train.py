@@ -57,6 +57,7 @@ def _callback(total: int, curve: Curve):
 
     class CurveCallback(BaseCallback):
         def _on_training_start(self) -> None:
+            self.started = time.perf_counter()
             self.bar = tqdm(total=total, desc="training", unit="step", file=sys.stderr, mininterval=2.0)
 
         def _on_step(self) -> bool:
@@ -65,6 +66,7 @@ def _callback(total: int, curve: Curve):
                     curve.timesteps.append(int(self.num_timesteps))
                     curve.lengths.append(int(info["step"]))
                     curve.successes.append(bool(info.get("goal_reached", False)))
+                    curve.wall_seconds.append(time.perf_counter() - self.started)
             self.bar.update(self.training_env.num_envs)
             if curve.successes and self.n_calls % 500 == 0:
                 self.bar.set_postfix(episodes=len(curve.successes), success=f"{curve.success_rate():.2f}")
@@ -78,6 +80,10 @@ def _callback(total: int, curve: Curve):
 
 def train(config: RunConfig) -> dict[str, Any]:
     """Trains, saves model.zip, curve.json, curve.png and train.json into the run's folder; returns the summary."""
+    if config.algo == "ppo-jax":
+        from tamp_mj.rl.jax.train import train as train_jax
+
+        return train_jax(config)
     learner = learner_class(config.algo)
     import stable_baselines3
     import torch
