@@ -11,12 +11,17 @@ from tamp_mj.rl.evaluate import load_evaluations, table
 
 
 def report(root: Path, png: Path) -> str:
-    """Draws the curves of every run under `root` into `png` and returns the markdown tables of training and evaluation."""
+    """Draws the curves of every run under `root` into `png` (and, for runs that timed their episodes, against wall
+    time into `<png>_wall.png`) and returns the markdown tables of training and evaluation."""
     runs = sorted(p.parent for p in root.glob("*/train.json"))
     if not runs:
         raise UsageError("out", f"no runs under {root} (no {root}/*/train.json): train one first")
     curves = {run.name: Curve(**json.loads((run / "curve.json").read_text())) for run in runs}
     plot_runs(curves, "RL baseline on the symbolic environment (training episodes)", png)
+    timed = {name: curve for name, curve in curves.items() if curve.wall_seconds}
+    if timed:
+        png = png.with_name(f"{png.stem}_wall{png.suffix}")
+        plot_runs(timed, "RL baseline on the symbolic environment (training episodes, wall time)", png, wall=True)
     lines = ["| run | steps | wall s | steps/s | training episodes | reached the goal | first goal at step |", "|---|---|---|---|---|---|---|"]
     for run in runs:
         s = json.loads((run / "train.json").read_text())
