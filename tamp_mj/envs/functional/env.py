@@ -63,6 +63,7 @@ class CanStorageFunctional:
 
     @property
     def name(self) -> str:
+        """The environment's name, as gymnax's environments state theirs."""
         return "tamp_mj/CanStorage-functional"
 
     def default_params(self, shaped_reward: float = 0.0) -> EnvParams:

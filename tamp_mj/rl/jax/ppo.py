@@ -53,6 +53,8 @@ class Runner(NamedTuple):
 
 
 class Transition(NamedTuple):
+    """One step of a rollout, batched over the environments."""
+
     obs: jax.Array
     action: jax.Array
     log_prob: jax.Array

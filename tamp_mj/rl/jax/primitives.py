@@ -23,6 +23,7 @@ class PrimitiveTable:
 
     @property
     def n(self) -> int:
+        """How many primitives there are."""
         return len(self.primitives)
 
     def action(self, choice: jax.Array) -> dict:

@@ -39,6 +39,7 @@ class LearningTask:
         self.progress = progress
 
     def params(self, index: jax.Array) -> EnvParams:
+        """The pool's instance `index`."""
         return jax.tree_util.tree_map(lambda x: x[index], self.pool)
 
     def observe(self, obs: jax.Array, params: EnvParams) -> jax.Array:
@@ -47,12 +48,14 @@ class LearningTask:
         return jnp.concatenate([obs, *extra]) if extra else obs
 
     def reset(self, key: jax.Array) -> tuple[jax.Array, TaskState]:
+        """A new episode on an instance drawn from the pool."""
         index = jax.random.randint(key, (), 0, self.size)
         params = self.params(index)
         obs, state = self.env.reset(key, params)
         return self.observe(obs, params), TaskState(state, index, learner_potential(state.fluents, params.non_fluents))
 
     def step(self, key: jax.Array, state: TaskState, choice: jax.Array):
+        """One step with primitive `choice`, the progress reward added, and a new episode where this one ended."""
         params = self.params(state.instance)
         step_key, reset_key = jax.random.split(key)
         obs, env_state, reward, done, info = self.env.step_env(step_key, state.env, self.table.action(choice), params)
