@@ -1,21 +1,28 @@
 """The Jaco beside the gantry: one plan executed by each arm, in one run, without rendering.
 
-    MUJOCO_GL=egl python benchmarks/physics_arms.py [--instance 1] [--runs 3]
+    MUJOCO_GL=egl python benchmarks/physics_arms.py [--instance 1] [--runs 3] [--job-render true|false]
 
 Prints a Markdown table of medians over the runs, per arm: plan steps per second, physics steps per
 second, the real-time factor (simulated seconds per wall second), the share of the executor's wall
 time spent planning the arm's motion (IK and the clearance check) and stepping physics, and for the
 Jaco the IK milliseconds per waypoint solved and the check milliseconds per pose. The first run of
 each arm starts with an empty IK cache (a fresh scene); the others reuse that scene's cache, as a
-closed-loop run or a second episode does, and the table shows both.
+closed-loop run or a second episode does, and the table shows both. Then it runs the main job,
+`python -m tamp_mj.run instance=N arm=A` (reference plan, video unless --job-render false), once per
+arm in a fresh process, and prints its time split from report.json.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -66,10 +73,28 @@ def table_row(arm: str, label: str, runs: list[dict[str, float]]) -> str:
     )
 
 
+def main_job(instance: str, arm: str, render: bool) -> str:
+    """One `tamp_mj.run` in a fresh process: its wall time and report.json's split, as a table row."""
+    with tempfile.TemporaryDirectory() as folder:
+        command = [sys.executable, "-m", "tamp_mj.run", f"instance={instance}", f"arm={arm}",
+                   f"render={'true' if render else 'false'}", f"out={folder}"]
+        started = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True, cwd=Path(__file__).resolve().parent.parent)
+        wall = time.perf_counter() - started
+        report = json.loads((Path(folder) / "report.json").read_text())
+    split = report["wall_seconds"]
+    rest = wall - split["planning"] - split["physics"] - split["rendering"]
+    return (
+        f"| {arm} | {wall:.1f} | {split['planning']:.2f} | {split['physics']:.1f} | {split['rendering']:.1f} | {rest:.1f} "
+        f"| {report['consistent_steps']}/{report['steps']} |"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--instance", default="1")
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--job-render", choices=("true", "false"), default="true", help="the main job writes its video")
     args = parser.parse_args()
     problem = load_problem(args.instance)
     plan = reference_plan(problem)
@@ -83,6 +108,11 @@ def main() -> None:
         print(table_row(arm, "cold", cold), flush=True)
         if warm:
             print(table_row(arm, "warm", warm), flush=True)
+    print(f"\nthe main job, python -m tamp_mj.run instance={args.instance} render={args.job_render}:\n")
+    print("| arm | wall s | planning s | physics s | rendering s | start-up and writing s | mirror |")
+    print("|---|---:|---:|---:|---:|---:|---|")
+    for arm in ARMS:
+        print(main_job(args.instance, arm, args.job_render == "true"), flush=True)
 
 
 if __name__ == "__main__":
