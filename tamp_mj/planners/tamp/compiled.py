@@ -16,7 +16,8 @@ import numpy as np
 from pyRDDLGym_jax.core.compiler import JaxRDDLCompiler
 
 from tamp_mj.planners.jaxplan.cache import enable_compilation_cache
-from tamp_mj.planners.jaxplan.library import logic
+# The logic module alone: pyRDDLGym-jax's planner module (seconds to import) is needed only by the whole-plan stage.
+from pyRDDLGym_jax.core import logic
 from tamp_mj.planners.tamp.determinize import MostLikelyOutcome
 from tamp_mj.planners.tamp.task import Task
 

@@ -21,7 +21,6 @@ from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
 from tamp_mj.planners.tamp.search import Search, SearchFailed
 from tamp_mj.planners.tamp.task import State, Task
-from tamp_mj.planners.tamp.whole_plan import optimise_plan
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -103,6 +102,8 @@ def _runs_jaxplan(setting: str, task: Task) -> bool:
 
 def _jaxplan(dynamics: Dynamics, start: State, steps: list[Step], opts: TampOptions, seed: int, log):
     """JaxPlan over the whole plan; its best iterate replaces the search's moves only if its exact return is higher."""
+    from tamp_mj.planners.tamp.whole_plan import optimise_plan  # imports pyRDDLGym-jax's planner: stochastic models only
+
     task = dynamics.task
     cold = opts.jaxplan_init == "cold"
     result = optimise_plan(dynamics, start, steps, opts.jaxplan_iterations, opts.jaxplan_batch, opts.jaxplan_lr,
