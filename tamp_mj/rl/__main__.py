@@ -41,6 +41,7 @@ RUN_OPTIONS: dict[str, Option] = {
     "shaped": real("the scale of the shaped reward (0: the domain's reward alone)", minimum=0.0),
     "seed": integer("the learner's and the environments' seed", minimum=0, maximum=MAX_SEED),
     "out": text("the folder that holds one folder per run", check=_folder),
+    "entropy": real("PPO-jax's entropy coefficient", minimum=0.0),
 }
 """The options that name a run: RunConfig's fields."""
 

@@ -29,6 +29,8 @@ class RunConfig:
     shaped: float = 1.0
     seed: int = 0
     out: Path = Path("runs/rl")
+    entropy: float = 0.01
+    """PPO-jax's entropy coefficient (the SB3 learners keep HYPERPARAMETERS')."""
 
     @property
     def name(self) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -50,7 +51,8 @@ def train(config, pool: EnvParams | None = None, problem=None, observed: tuple[s
         config.folder.mkdir(parents=True, exist_ok=True)
     except OSError as error:
         raise UsageError("out", f"cannot create {config.folder}: {error.strerror or error}") from None
-    init, chunk = make_ppo(network, task.reset, task.step, PPO, updates)
+    ppo = dataclasses.replace(PPO, entropy=config.entropy)
+    init, chunk = make_ppo(network, task.reset, task.step, ppo, updates)
     curve, totals = Curve(), {"episodes": 0, "successes": 0}
     started = time.perf_counter()
     runner = init(jax.random.PRNGKey(config.seed))
@@ -77,7 +79,7 @@ def train(config, pool: EnvParams | None = None, problem=None, observed: tuple[s
     trained = updates * PPO.batch
     summary = {
         "config": {**asdict(config), "out": str(config.out)},
-        "hyperparameters": {**asdict(PPO), "training_horizon": TRAINING_HORIZON, "progress_reward": config.shaped},
+        "hyperparameters": {**asdict(ppo), "training_horizon": TRAINING_HORIZON, "progress_reward": config.shaped},
         "environments": PPO.environments,
         "trained_steps": trained,
         "wall_seconds": wall,
