@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import queue
 import threading
 from pathlib import Path
@@ -34,6 +35,11 @@ third larger (16 ms and 149 KB against 31 ms and 111 KB for a 1280 x 480 key fra
 CAMERAS = (CAMERA, HAND_CAMERA)
 """The views of a frame, left to right: the rack from outside, and the camera riding the lift at the hand."""
 
+MOVING_VIEW_SHRINK = 2
+"""The views after the first (the hand camera) move with the arm, so none of their pixels can be
+rendered once and reused: they are rendered at half the width and height without multisampling and
+shown doubled, 11 ms a frame instead of 86 to 190 ms (at 640 x 480 on the development machine)."""
+
 
 class VideoRecorder:
     """An executor observer that writes the 3D views beside the symbolic drawing to an MP4, and a PNG per step."""
@@ -48,8 +54,8 @@ class VideoRecorder:
         height: int = HEIGHT,
         cameras: Sequence[str] = CAMERAS,
     ) -> None:
-        if width % 2 or height % 2:
-            raise ValueError(f"video frames need even sizes for H.264, got {width} x {height}")
+        if width % 4 or height % 4:
+            raise ValueError(f"video frames need sizes that are multiples of 4 (H.264, and the moving views at half size), got {width} x {height}")
         self.scene = scene
         self.frame_period = 1.0 / fps
         self.video = Path(video)
@@ -57,7 +63,11 @@ class VideoRecorder:
         self.key_frames = Path(key_frames) if key_frames is not None else None
         if self.key_frames is not None:
             self.key_frames.mkdir(parents=True, exist_ok=True)
-        self.views = [SceneView(scene.model, width, height, camera) for camera in cameras]
+        plain = copy.deepcopy(scene.model)
+        plain.vis.quality.offsamples = 0
+        shrunk = (width // MOVING_VIEW_SHRINK, height // MOVING_VIEW_SHRINK)
+        self.views = [SceneView(scene.model, width, height, cameras[0])]
+        self.views += [SceneView(plain, *shrunk, camera) for camera in cameras[1:]]
         self.width, self.height = width, height
         self.writer = _Encoder(imageio.get_writer(
             self.video, fps=fps, codec="libx264", macro_block_size=2, ffmpeg_log_level="error",
@@ -96,8 +106,10 @@ class VideoRecorder:
         """A new frame: the 3D views from the left, the drawing on the right."""
         width = self.width
         frame = np.empty((self.height, (len(self.views) + 1) * width, 3), dtype=np.uint8)
-        for i, view in enumerate(self.views):
-            view.render(data, out=frame[:, i * width : (i + 1) * width])
+        self.views[0].render(data, out=frame[:, :width])
+        for i, view in enumerate(self.views[1:], start=1):
+            image = view.render(data)
+            frame[:, i * width : (i + 1) * width] = image.repeat(MOVING_VIEW_SHRINK, axis=0).repeat(MOVING_VIEW_SHRINK, axis=1)
         frame[:, len(self.views) * width :] = self._drawing
         return frame
 
