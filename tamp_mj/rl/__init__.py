@@ -2,5 +2,6 @@
 
 `python -m tamp_mj.rl train instance=2 algo=ppo steps=300000`, then `... evaluate instance=2 algo=ppo`
 and `... report`; needs the `rl` extra (a CPU build of torch first, then `pip install -e ".[rl]"`: the
-README's Install). Details and results: docs/rl.md.
+README's Install). `algo=ppo-jax` trains PPO in pure JAX on the functional environment instead
+(tamp_mj.rl.jax, no torch). Details and results: docs/rl.md.
 """

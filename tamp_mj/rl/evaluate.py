@@ -44,11 +44,15 @@ def evaluate(config: RunConfig, seeds: int, worlds: Sequence[str], domains: Sequ
             raise UsageError("worlds", f"must name {' or '.join(WORLDS)}, got {world!r}")
     for domain in dict.fromkeys([config.domain, *domains]):  # a bad instance or domain is its own fault, not a missing model's
         load_problem(config.instance, domain)
-    learner = learner_class(config.algo)
-    path = config.folder / "model.zip"
-    if not path.is_file():
-        raise UsageError("model", f"{path}: no such file; train this run first")
-    model = learner.load(path, device="cpu")
+    if config.algo == "ppo-jax":
+        from tamp_mj.rl.jax.policy import MODEL, JaxPolicy
+
+        path, model = config.folder / MODEL, JaxPolicy.load(config.folder)
+    else:
+        path = config.folder / "model.zip"
+        if not path.is_file():
+            raise UsageError("model", f"{path}: no such file; train this run first")
+        model = learner_class(config.algo).load(path, device="cpu")
     results: dict[str, Any] = {"run": config.name, "model": str(path), "model_sha256": model_digest(path), "seeds": seeds, "evaluations": []}
     for world in worlds:
         for domain in domains:
@@ -100,7 +104,7 @@ def model_digest(path: Path) -> str:
 
 
 def load_evaluations(root: Path) -> tuple[list[dict[str, Any]], list[Path]]:
-    """Every evaluation.json under `root` that describes the model.zip beside it, in name order, and the
+    """Every evaluation.json under `root` that describes the model file beside it, in name order, and the
     paths of those that do not (the run was trained again, or its model is gone)."""
     current, stale = [], []
     for path in sorted(Path(root).glob("*/evaluation.json")):
@@ -108,8 +112,8 @@ def load_evaluations(root: Path) -> tuple[list[dict[str, Any]], list[Path]]:
             evaluation = json.loads(path.read_text())
         except ValueError:
             evaluation = None
-        model = path.parent / "model.zip"
-        if isinstance(evaluation, dict) and model.is_file() and evaluation.get("model_sha256") == model_digest(model):
+        model = path.parent / Path(str(evaluation.get("model", "model.zip"))).name if isinstance(evaluation, dict) else None
+        if model is not None and model.is_file() and evaluation.get("model_sha256") == model_digest(model):
             current.append(evaluation)
         else:
             stale.append(path)

@@ -31,6 +31,8 @@ class RunConfig:
     shaped: float = 1.0
     seed: int = 0
     out: Path = Path("runs/rl")
+    entropy: float = 0.01
+    """PPO-jax's entropy coefficient (the SB3 learners keep HYPERPARAMETERS')."""
 
     @property
     def name(self) -> str:
@@ -59,6 +61,7 @@ def _callback(total: int, curve: Curve):
 
     class CurveCallback(BaseCallback):
         def _on_training_start(self) -> None:
+            self.started = time.perf_counter()
             self.bar = tqdm(total=total, desc="training", unit="step", file=sys.stderr, mininterval=2.0)
 
         def _on_step(self) -> bool:
@@ -67,6 +70,7 @@ def _callback(total: int, curve: Curve):
                     curve.timesteps.append(int(self.num_timesteps))
                     curve.lengths.append(int(info["step"]))
                     curve.successes.append(bool(info.get("goal_reached", False)))
+                    curve.wall_seconds.append(time.perf_counter() - self.started)
             self.bar.update(self.training_env.num_envs)
             if curve.successes and self.n_calls % 500 == 0:
                 self.bar.set_postfix(episodes=len(curve.successes), success=f"{curve.success_rate():.2f}")
@@ -91,6 +95,12 @@ def _forget_evaluation(config: RunConfig) -> None:
 
 def train(config: RunConfig) -> dict[str, Any]:
     """Trains, saves model.zip, curve.json, curve.png and train.json into the run's folder; returns the summary."""
+    if config.algo == "ppo-jax":
+        from tamp_mj.rl.jax.train import train as train_jax
+
+        summary = train_jax(config)
+        _forget_evaluation(config)
+        return summary
     learner = learner_class(config.algo)
     load_problem(config.instance, config.domain)  # bad input is refused before any folder is made
     import stable_baselines3

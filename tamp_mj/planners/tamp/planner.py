@@ -11,7 +11,7 @@ import numpy as np
 
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.tamp.can_storage_heuristic import CanStorageTransfers
-from tamp_mj.planners.tamp.compiled import batch_states, cached, is_cached, task_key
+from tamp_mj.planners.tamp.compiled import batch_states, cached, files_key, is_cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.exact_check import judge
 from tamp_mj.planners.tamp.options import OPTIONS, TampOptions
@@ -21,7 +21,6 @@ from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
 from tamp_mj.planners.tamp.search import Search, SearchFailed
 from tamp_mj.planners.tamp.task import State, Task
-from tamp_mj.planners.tamp.whole_plan import optimise_plan
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -36,7 +35,7 @@ def plan_jaxplan(
     problem: Problem, state: SymbolicState | None = None, seed: int = 0, options: Mapping[str, Any] | None = None
 ) -> PlanResult:
     """The registry's entry: plans for a can_storage problem from `state` (the initial state if None)."""
-    task = cached(("task",) + (str(problem.domain_path), str(problem.instance_path)),
+    task = cached(("task",) + files_key(problem.domain_path, problem.instance_path),
                   lambda: Task.from_model(problem.model, problem.domain_path, problem.instance_path))
     start = task.initial if state is None else state.to_fluents(problem.shelves, problem.cans)
     return plan_task(task, start, seed, options)
@@ -103,6 +102,8 @@ def _runs_jaxplan(setting: str, task: Task) -> bool:
 
 def _jaxplan(dynamics: Dynamics, start: State, steps: list[Step], opts: TampOptions, seed: int, log):
     """JaxPlan over the whole plan; its best iterate replaces the search's moves only if its exact return is higher."""
+    from tamp_mj.planners.tamp.whole_plan import optimise_plan  # imports pyRDDLGym-jax's planner: stochastic models only
+
     task = dynamics.task
     cold = opts.jaxplan_init == "cold"
     result = optimise_plan(dynamics, start, steps, opts.jaxplan_iterations, opts.jaxplan_batch, opts.jaxplan_lr,
