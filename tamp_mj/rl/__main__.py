@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # the physics environment renders nothing here, but MuJoCo may load GL
 
+from tamp_mj import interrupts  # noqa: E402
 from tamp_mj.errors import TampError, UsageError  # noqa: E402
 from tamp_mj.planners.options import Option, choice, integer, real, text  # noqa: E402
 from tamp_mj.rl.algorithms import HYPERPARAMETERS  # noqa: E402
@@ -140,4 +141,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    with interrupts.catch_interrupts():  # ppo-jax trains in JAX, whose gc callback would swallow a Ctrl-C
+        status = main()
+    sys.exit(status)
