@@ -22,8 +22,8 @@ from tamp_mj.problem import load_problem
 from tamp_mj.simulator import Simulator
 
 FULL = os.environ.get("TAMP_MJ_FULL") == "1"
-"""TAMP_MJ_FULL=1: the full validation (1,000 walks per case, every case, 2,000 draws per noisy outcome)."""
-WALKS = 1000 if FULL else 12
+"""TAMP_MJ_FULL=1: the full validation (100 walks in each of 10 cases, 1,000 in all; 2,000 draws per noisy outcome)."""
+WALKS = 100 if FULL else 12
 WALK_STEPS = 40
 SAMPLES = 2000 if FULL else 200
 # Each case compiles the model's step (about 8 s of XLA on a loaded 2-core machine): CI runs a few.

@@ -20,8 +20,8 @@ def report(root: Path, png: Path) -> str:
     plot_runs(curves, "RL baseline on the symbolic environment (training episodes)", png)
     timed = {name: curve for name, curve in curves.items() if curve.wall_seconds}
     if timed:
-        png = png.with_name(f"{png.stem}_wall{png.suffix}")
-        plot_runs(timed, "RL baseline on the symbolic environment (training episodes, wall time)", png, wall=True)
+        plot_runs(timed, "RL baseline on the symbolic environment (training episodes, wall time)",
+                  png.with_name(f"{png.stem}_wall{png.suffix}"), wall=True)
     lines = ["| run | steps | wall s | steps/s | training episodes | reached the goal | first goal at step |", "|---|---|---|---|---|---|---|"]
     for run in runs:
         s = json.loads((run / "train.json").read_text())
