@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import json
 import sys
 import time
@@ -13,11 +12,11 @@ from typing import Any
 import gymnasium as gym
 
 import tamp_mj.envs  # noqa: F401  (registers the environments)
-from tamp_mj.errors import UsageError
 from tamp_mj.problem import load_problem
 from tamp_mj.rl.algorithms import ENVIRONMENTS_PER_LEARNER, HYPERPARAMETERS, learner_class
 from tamp_mj.rl.curves import WINDOW, Curve, plot_run
 from tamp_mj.rl.primitives import PrimitiveActions
+from tamp_mj.rl.run_folder import run_folder
 
 
 @dataclass(frozen=True)
@@ -109,12 +108,7 @@ def train(config: RunConfig) -> dict[str, Any]:
 
     # Small networks gain nothing from threads, and the machine is shared.
     torch.set_num_threads(1)
-    created = [p for p in (config.folder, *config.folder.parents) if not p.exists()]
-    try:
-        config.folder.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError("out", f"cannot create {config.folder}: {error.strerror or error}") from None
-    try:
+    with run_folder(config.folder):  # Ctrl-C included: a training that saved nothing leaves no folder behind
         envs = make_vec_env(
             lambda: make_env(config.instance, config.domain, config.shaped),
             n_envs=ENVIRONMENTS_PER_LEARNER[config.algo], seed=config.seed,
@@ -123,11 +117,6 @@ def train(config: RunConfig) -> dict[str, Any]:
         curve = Curve()
         started = time.perf_counter()
         model.learn(total_timesteps=config.steps, callback=_callback(config.steps, curve))
-    except BaseException:  # Ctrl-C included: a training that saved nothing leaves no folder behind
-        for folder in created:
-            with contextlib.suppress(OSError):
-                folder.rmdir()
-        raise
     wall = time.perf_counter() - started
     _forget_evaluation(config)
     model.save(config.folder / "model.zip")

@@ -11,18 +11,17 @@ from dataclasses import asdict
 from typing import Any
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from tamp_mj.actions import describe
 from tamp_mj.envs.functional import EnvParams, make
 from tamp_mj.envs.spaces import move_bound
-from tamp_mj.errors import UsageError
 from tamp_mj.rl.curves import WINDOW, Curve, plot_run
 from tamp_mj.rl.jax.network import ActorCritic
 from tamp_mj.rl.jax.policy import save_policy
 from tamp_mj.rl.jax.ppo import CHUNK, PPOConfig, make_ppo
 from tamp_mj.rl.jax.task import LearningTask
+from tamp_mj.rl.run_folder import run_folder
 
 PPO = PPOConfig(environments=512, rollout=32, epochs=4, minibatches=8)
 """PPO-jax's hyperparameters: 16,384 steps per update."""
@@ -47,31 +46,28 @@ def train(config, pool: EnvParams | None = None, problem=None, observed: tuple[s
     high = tuple(float(v) for v in box.high) + (move_bound(env.problem),) * extra
     network = ActorCritic(task.table.n, low, high, PPO.hidden)
     updates = CHUNK * max(1, math.ceil(config.steps / (PPO.batch * CHUNK)))
-    try:
-        config.folder.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise UsageError("out", f"cannot create {config.folder}: {error.strerror or error}") from None
-    ppo = dataclasses.replace(PPO, entropy=config.entropy)
-    init, chunk = make_ppo(network, task.reset, task.step, ppo, updates)
-    curve, totals = Curve(), {"episodes": 0, "successes": 0}
-    started = time.perf_counter()
-    runner = init(jax.random.PRNGKey(config.seed))
-    bar = tqdm(total=updates * PPO.batch, desc="training", unit="step", file=sys.stderr, mininterval=2.0)
-    compile_seconds = None
-    for done in range(0, updates, CHUNK):
-        before = time.perf_counter() - started
-        runner, metrics = chunk(runner)
-        metrics = jax.tree_util.tree_map(np.asarray, metrics)
-        after = time.perf_counter() - started
-        if compile_seconds is None:
-            compile_seconds = after
-        _record(curve, metrics, done, before, after)
-        totals["episodes"] += int(metrics["episodes"].sum())
-        totals["successes"] += int(metrics["successes"].sum())
-        bar.update(CHUNK * PPO.batch)
-        recent = metrics["successes"][-1] / max(1, metrics["episodes"][-1])
-        bar.set_postfix(episodes=totals["episodes"], success=f"{recent:.2f}")
-    bar.close()
+    with run_folder(config.folder):  # a training stopped before it saves leaves no folder behind
+        ppo = dataclasses.replace(PPO, entropy=config.entropy)
+        init, chunk = make_ppo(network, task.reset, task.step, ppo, updates)
+        curve, totals = Curve(), {"episodes": 0, "successes": 0}
+        started = time.perf_counter()
+        runner = init(jax.random.PRNGKey(config.seed))
+        bar = tqdm(total=updates * PPO.batch, desc="training", unit="step", file=sys.stderr, mininterval=2.0)
+        compile_seconds = None
+        for done in range(0, updates, CHUNK):
+            before = time.perf_counter() - started
+            runner, metrics = chunk(runner)
+            metrics = jax.tree_util.tree_map(np.asarray, metrics)
+            after = time.perf_counter() - started
+            if compile_seconds is None:
+                compile_seconds = after
+            _record(curve, metrics, done, before, after)
+            totals["episodes"] += int(metrics["episodes"].sum())
+            totals["successes"] += int(metrics["successes"].sum())
+            bar.update(CHUNK * PPO.batch)
+            recent = metrics["successes"][-1] / max(1, metrics["episodes"][-1])
+            bar.set_postfix(episodes=totals["episodes"], success=f"{recent:.2f}")
+        bar.close()
     wall = time.perf_counter() - started
     save_policy(config.folder, network, runner.train.params, [describe(p) for p in task.table.primitives])
     (config.folder / "curve.json").write_text(json.dumps(asdict(curve)))
