@@ -21,6 +21,7 @@ from tamp_mj.geometry import Rect, footprint
 from tamp_mj.instance_file import EPSILON, SAFE_POSITION_Y, PlacedCan, instance_rddl
 from tamp_mj.limits import MIN_CAN_SIDE, SIDE_SLACK
 from tamp_mj.problem import load_problem
+from tamp_mj.processes import is_running
 
 # Cans are placed at least this far apart (RDDL units) unless a spec asks for
 # less. Physics needs no gap (a footprint holds its can and the pads, see
@@ -320,17 +321,10 @@ def _remove_abandoned_drafts(path: Path) -> None:
         return
     for draft in drafts:
         pid = draft.name[len(path.name) + 2:].split("-")[0]
-        if pid.isdigit() and not _running(int(pid)):
+        if pid.isdigit() and not is_running(int(pid)):
             _remove_draft(draft)
 
 
-def _running(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
     return True
 
 

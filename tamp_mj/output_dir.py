@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from tamp_mj.errors import UsageError
+from tamp_mj.processes import is_running
 
 ARTIFACTS = ("report.json", "run.mp4", "frames")
 """What a run may write, at the top of the output directory."""
@@ -168,15 +169,8 @@ def _remove_abandoned(path: Path) -> None:
     """Removes what runs killed before they committed left behind, once a later run has committed."""
     for entry in [*path.glob(f"{STAGING_PREFIX}*"), *path.glob(f"{RETIRED_PREFIX}*")]:
         pid = entry.name.split("-")[2]
-        if pid.isdigit() and not _alive(int(pid)):
+        if pid.isdigit() and not is_running(int(pid)):
             shutil.rmtree(entry, ignore_errors=True)
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
     return True
