@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import json
-import os
-import select
 import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
@@ -17,6 +14,7 @@ import pytest
 from tamp_mj.errors import RecordError
 from tamp_mj.experiments.__main__ import main
 from tamp_mj.experiments.records import read_results
+from child_output import stderr_until
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -98,10 +96,7 @@ SLOW_GC_SWEEP = textwrap.dedent("""
 def test_ctrl_c_while_jax_collects_garbage_stops_an_inline_sweep_with_one_line_and_status_130(tmp_path):
     child = subprocess.Popen([sys.executable, "-c", SLOW_GC_SWEEP, str(tmp_path / "out")], cwd=ROOT, stderr=subprocess.PIPE,
                              stdout=subprocess.PIPE)
-    seen, deadline = b"", time.monotonic() + 60
-    while b"collecting" not in seen and time.monotonic() < deadline and child.poll() is None:
-        if select.select([child.stderr], [], [], 1.0)[0]:
-            seen += os.read(child.stderr.fileno(), 4096)
+    seen = stderr_until(child, b"collecting", 60)
     assert b"collecting" in seen, seen.decode(errors="replace")
     child.send_signal(signal.SIGINT)
     try:

@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
-import select
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from tamp_mj.rl.__main__ import main
+from child_output import stderr_until
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -81,10 +79,7 @@ def test_ctrl_c_during_training_prints_one_line_exits_130_and_leaves_no_folder(t
     out = tmp_path / "runs"
     child = subprocess.Popen([sys.executable, "-c", INTERRUPTIBLE.format(module="tamp_mj.rl"), "train", "algo=dqn", "steps=1000000",
                               f"out={out}"], cwd=ROOT, stderr=subprocess.PIPE)
-    seen, deadline = b"", time.monotonic() + 120
-    while b"training" not in seen and time.monotonic() < deadline and child.poll() is None:
-        if select.select([child.stderr], [], [], 1.0)[0]:
-            seen += os.read(child.stderr.fileno(), 4096)
+    seen = stderr_until(child, b"training", 120)
     assert b"training" in seen, seen.decode(errors="replace")
     child.send_signal(signal.SIGINT)
     seen += child.communicate(timeout=60)[1]
