@@ -84,3 +84,19 @@ def deferred() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGINT, previous_handler)
+
+
+def raise_hidden(error: BaseException) -> None:
+    """Raises the KeyboardInterrupt that `error` was raised while handling, if any.
+
+    Some libraries turn whatever their `try` catches into their own error type (pyRDDLGym's simulator
+    turns a Ctrl-C during an arithmetic operation into an ArithmeticError), so the interrupt would be
+    reported as a bad model or a rejected action. Call this first in any handler of such errors.
+    """
+    seen: set[int] = set()
+    cause: BaseException | None = error
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            raise KeyboardInterrupt from error
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__

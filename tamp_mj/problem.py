@@ -16,6 +16,7 @@ from pyRDDLGym.core.debug.exception import RDDLParseError
 from pyRDDLGym.core.parser.parser import RDDLParser
 from pyRDDLGym.core.parser.reader import RDDLReader
 
+from tamp_mj import interrupts
 from tamp_mj.errors import InstanceError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.rddl_files import INSTANCE_NUMBERS, domain_path, instance_path
@@ -88,6 +89,7 @@ def _parse(text: str, path: Path) -> object:
     try:
         return parser.parse(text)
     except Exception as error:  # PLY and pyRDDLGym raise several unrelated types
+        interrupts.raise_hidden(error)
         raise InstanceError(path, "syntax", _library_message(error)) from error
 
 
@@ -162,11 +164,13 @@ def _read_model(domain: Path, instance: Path) -> RDDLLiftedModel:
     try:
         text = RDDLReader(str(domain), str(instance)).rddltxt
     except Exception as error:
+        interrupts.raise_hidden(error)
         raise InstanceError(instance, "structure", _library_message(error)) from error
     ast = _parse(text, instance)
     try:
         return RDDLLiftedModel(ast)
     except Exception as error:
+        interrupts.raise_hidden(error)
         raise InstanceError(instance, _field_of(error, "objects"), _library_message(error)) from error
 
 
@@ -196,6 +200,7 @@ def load_problem(instance: int | str | Path, domain: str | Path = "deterministic
     try:
         values = RDDLValueInitializer(model).initialize()
     except Exception as error:
+        interrupts.raise_hidden(error)
         raise InstanceError(inst, _field_of(error, "init-state"), _library_message(error)) from error
     shelves = tuple(model.type_to_objects.get("shelf", ()))
     cans = tuple(model.type_to_objects.get("can", ()))

@@ -9,6 +9,7 @@ import numpy as np
 from pyRDDLGym.core.compiler.model import RDDLPlanningModel
 from pyRDDLGym.core.env import RDDLEnv
 
+from tamp_mj import interrupts
 from tamp_mj.actions import Action, action_kinds, boolean_parts, condition, condition_holds, describe, validated
 from tamp_mj.errors import PreconditionError
 from tamp_mj.pipeline import is_concurrent, unapplied_parts
@@ -64,6 +65,7 @@ class Simulator:
             _, reward, terminated, _, _ = self.env.step(dict(action))
         except Exception as error:
             self._restore(saved)
+            interrupts.raise_hidden(error)
             raise PreconditionError(self.steps, describe(action), f"pyRDDLGym rejected the action: {error}") from error
         fluents = {name: np.copy(value) for name, value in sampler.subs.items()}
         applied = _applied(action, fluents, self.env.model, self.concurrent)

@@ -99,3 +99,27 @@ def test_the_guards_do_nothing_outside_the_main_thread():
     thread.start()
     thread.join()
     assert errors == []
+
+
+def test_a_ctrl_c_that_pyrddlgym_turns_into_an_arithmetic_error_is_still_a_keyboard_interrupt():
+    from tamp_mj.problem import load_problem
+    from tamp_mj.simulator import Simulator
+
+    simulator = Simulator(load_problem(0))
+    before = simulator.state
+
+    def pressed(*args):
+        raise KeyboardInterrupt
+
+    # pyRDDLGym evaluates `a - b` inside a bare `except:` that re-raises whatever happened as ArithmeticError.
+    simulator.env.sampler.ARITHMETIC_OPS = {**simulator.env.sampler.ARITHMETIC_OPS, "-": pressed}
+    with pytest.raises(KeyboardInterrupt):
+        simulator.step({"move_x": 1.0})
+    assert simulator.state == before and simulator.steps == 0
+
+
+def test_an_error_raised_for_another_reason_is_left_as_it_is():
+    try:
+        raise ValueError("a bad number")
+    except ValueError as error:
+        interrupts.raise_hidden(error)  # does not raise

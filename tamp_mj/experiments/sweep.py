@@ -10,6 +10,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 from tqdm import tqdm
 
+from tamp_mj import interrupts
 from tamp_mj.errors import RunsLost
 from tamp_mj.experiments.records import append_record, pending, repair
 from tamp_mj.experiments.workers import Death, run_in_workers
@@ -23,6 +24,7 @@ def _guarded(job: tuple[RunFunction, dict[str, Any]]) -> dict[str, Any]:
     try:
         result = run(spec)
     except Exception as error:  # one failed run must not stop a sweep; its error is recorded
+        interrupts.raise_hidden(error)
         result = {"error": f"{type(error).__name__}: {error}"}
     return {"spec": spec, "result": result, "wall_seconds": time.perf_counter() - start}
 

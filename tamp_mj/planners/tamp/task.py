@@ -10,6 +10,7 @@ import numpy as np
 from pyRDDLGym.core.compiler.initializer import RDDLValueInitializer
 from pyRDDLGym.core.compiler.model import RDDLLiftedModel
 
+from tamp_mj import interrupts
 from tamp_mj.actions import Action
 from tamp_mj.errors import InstanceError
 
@@ -93,6 +94,7 @@ class Task:
             parser.build()
             model = RDDLLiftedModel(parser.parse(text))
         except Exception as error:  # pyRDDLGym raises many unrelated types
+            interrupts.raise_hidden(error)
             raise InstanceError(instance, "structure", str(error).strip() or type(error).__name__) from error
         return cls.from_model(model, Path(domain), Path(instance))
 

@@ -22,6 +22,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from tamp_mj import interrupts
 from tamp_mj.envs.functional import make
 from tamp_mj.generator import GeneratorSpec, generate_instance
 from tamp_mj.jax_model import model_values
@@ -68,6 +69,7 @@ def reference_success(problem) -> dict:
     try:
         plan = reference_plan(problem)
     except Exception as error:  # a planner that finds no plan is a failure here, not a crash
+        interrupts.raise_hidden(error)
         return {"success": False, "steps": None, "error": str(error), "seconds": time.perf_counter() - started}
     simulator = Simulator(problem)
     reached = any(simulator.step(action).goal_reached for action in plan)
