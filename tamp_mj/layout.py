@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping
+from typing import TYPE_CHECKING, Mapping
 
 import numpy as np
 
-from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
+
+if TYPE_CHECKING:
+    from tamp_mj.problem import Problem
 
 METRES_PER_UNIT = 0.05
 """The gantry's scale (each arm has its own, tamp_mj/arms/): an RDDL unit is 5 cm, so the paper's 10 x 10 shelf is

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from tamp_mj import InstanceError, generator, load_problem
 from tamp_mj.generator import MAX_CANS, MAX_SHELVES, SPACE, GeneratorSpec, generate_instance, instance_text, main
-from tamp_mj.limits import check_physical_limits
+from tamp_mj.limits import check_instance
 from tamp_mj.geometry import Rect
 
 
@@ -222,7 +222,7 @@ def test_the_generator_writes_only_instances_the_physical_mirror_builds_or_refus
     capsys.readouterr()
     status = main([*args, "--shelf-size", "12", "--out", str(out)])
     if status == 0:
-        check_physical_limits(load_problem(out))
+        check_instance(load_problem(out), "gantry")
     else:
         assert status == 2 and not out.exists()
         assert capsys.readouterr().err.startswith(("error: can_size: ", "error: can_depth: ", "error: cans: cannot place"))

@@ -25,7 +25,7 @@ from tamp_mj.layout import (
     Layout,
     make_layout,
 )
-from tamp_mj.limits import check_physical_limits
+from tamp_mj.limits import check_instance
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -122,8 +122,8 @@ class Gantry:
     post_setback = 0.0
 
     def check_limits(self, problem: Problem) -> None:
-        """The pads' limit on a can's side (tamp_mj.limits)."""
-        check_physical_limits(problem)
+        """The pads' limit on a can's side (tamp_mj.limits.GantryLimits)."""
+        check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
         """The gantry's layout: 5 cm per unit, boards 18 cm apart."""

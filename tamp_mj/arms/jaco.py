@@ -27,12 +27,12 @@ from tamp_mj.arms.jaco_layout import (
     RAISE,
     SHOULDER_HEIGHT,
     carriage_y,
-    check_jaco_limits,
     make_jaco_layout,
     pinch_target,
     rail_offset,
 )
 from tamp_mj.layout import CAN_HEIGHT, Layout
+from tamp_mj.limits import check_instance
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -85,8 +85,8 @@ class Jaco:
     """The hand, 9 cm across, reaches past the shelf's edges over a can in a corner."""
 
     def check_limits(self, problem: Problem) -> None:
-        """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.jaco_layout)."""
-        check_jaco_limits(problem)
+        """Reach, shelf depth and can sizes for the hand (tamp_mj.limits.JacoLimits)."""
+        check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
         """The Jaco's layout: its scale and board pitch."""

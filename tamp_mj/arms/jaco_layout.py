@@ -1,23 +1,17 @@
-"""Where the Jaco's instance stands in metres: the scale rule, the board pitch, the hand's heights, and its limits."""
+"""Where the Jaco's instance stands in metres: the board pitch, the hand's heights, the rail's offset (its limits and scale rule: tamp_mj.limits)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from tamp_mj.errors import InstanceError
 from tamp_mj.layout import BOARD_THICKNESS, BOTTOM_BOARD_TOP, CAN_HEIGHT, LIFT, Layout
-from tamp_mj.problem import Problem
+from tamp_mj.limits import JACO_REACH_FAR, jaco_can_radius, jaco_scale
 from tamp_mj.symbolic_state import SymbolicState
 
-REACH_NEAR, REACH_FAR = 0.07, 0.91
-"""The band of the pinch site's y ahead of the carriage (m) over which the hand-down IK solves without
-changing branch, with the rail at rail_offset and the shoulder SHOULDER_HEIGHT over the board
-(measured: 0.05 to 0.925)."""
-
-REACH_SPAN = REACH_FAR - REACH_NEAR
-
-MAX_SCALE = 0.05
-"""The Jaco never works at a larger scale than the gantry's: 5 cm per unit."""
+if TYPE_CHECKING:
+    from tamp_mj.problem import Problem
 
 RAIL_OFFSETS = ((0.05, 0.28), (0.45, 0.20))
 """(pinch site's y ahead of the carriage, the carriage's x offset to the +x side of the pinch site), in
@@ -40,43 +34,13 @@ CARRY = LIFT
 HEADROOM = 0.42
 """Air between a can's top and the board above: the raised hand, the wrist and the arm's slab."""
 
-FINGER_ROOM = 0.003
-"""Metres by which a can's cylinder stands inside its footprint on every side."""
-
-MIN_CAN_RADIUS = 0.01
-"""The thinnest can the three fingers close on (m): they meet at the pinch site when fully closed."""
-
-
-def jaco_scale(problem: Problem) -> float:
-    """Metres per RDDL unit: the rule is that the pinch site's whole run in y, from the safe position to
-    the shelves' back edge, fits the Jaco's reach band; never more than MAX_SCALE."""
-    run = problem.bounds.y1 - problem.safe_y
-    return min(MAX_SCALE, REACH_SPAN / run)
-
-
 def make_jaco_layout(problem: Problem) -> Layout:
-    """Boards HEADROOM apart over the cans' tops, cans inscribed FINGER_ROOM inside their footprints."""
+    """Boards HEADROOM apart over the cans' tops, cans inscribed JACO_FINGER_ROOM inside their footprints."""
     scale = jaco_scale(problem)
     pitch = BOARD_THICKNESS + CAN_HEIGHT + HEADROOM
     board_tops = {shelf: BOTTOM_BOARD_TOP + i * pitch for i, shelf in enumerate(problem.shelves)}
-    radii = {can: 0.5 * min(size) * scale - FINGER_ROOM for can, size in problem.can_sizes.items()}
+    radii = {can: jaco_can_radius(size, scale) for can, size in problem.can_sizes.items()}
     return Layout(problem, board_tops, radii, pad_length=0.0, scale=scale, headroom=HEADROOM)
-
-
-def check_jaco_limits(problem: Problem) -> None:
-    """InstanceError naming the file, the fluent and the reason if the Jaco's hand cannot close on a can."""
-    scale = jaco_scale(problem)
-    for can, size in problem.can_sizes.items():
-        radius = 0.5 * min(size) * scale - FINGER_ROOM
-        if radius < MIN_CAN_RADIUS:
-            fluent = f"SIZE_X_c({can})" if size[0] <= size[1] else f"SIZE_Y_c({can})"
-            need = 2 * (MIN_CAN_RADIUS + FINGER_ROOM) / scale
-            raise InstanceError(
-                problem.instance_path, fluent,
-                f"{min(size):g} units is too small for the Jaco's hand: at {scale * 100:.2f} cm per unit (the scale at which "
-                f"{problem.bounds.y1 - problem.safe_y:g} units from the safe position to the back edge fit its reach) "
-                f"a can needs at least {need:.2f} units",
-            )
 
 
 def rail_offset(layout: Layout, pinch_y: float) -> float:
@@ -87,7 +51,7 @@ def rail_offset(layout: Layout, pinch_y: float) -> float:
 
 def carriage_y(layout: Layout) -> float:
     """The rail's y: the pinch site reaches the shelves' back edge at the far end of its band."""
-    return layout.shelf_depth - REACH_FAR
+    return layout.shelf_depth - JACO_REACH_FAR
 
 
 def pinch_target(layout: Layout, state: SymbolicState, height: float, reach: float = 0.0) -> np.ndarray:

@@ -10,8 +10,9 @@ import mujoco
 import numpy as np
 
 from tamp_mj.arms.base import Primitive, Refusal, Segment
-from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, held_reach, pinch_target, rail_offset
+from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, carriage_y, held_reach, pinch_target, rail_offset
 from tamp_mj.layout import CAN_HEIGHT, can_position
+from tamp_mj.limits import JACO_CLEARANCE, JACO_REACH_FAR, JACO_REACH_NEAR
 from tamp_mj.symbolic_state import SymbolicState
 
 if TYPE_CHECKING:
@@ -22,11 +23,6 @@ STEP = 0.01
 
 LIFT_STEP = 0.02
 """Metres between two checked poses of a change-shelf's lift motion."""
-
-CLEARANCE = 0.003
-"""Metres the arm and the held can keep from every board and every can but the grasped one, at every
-waypoint, by the predicted places of the cans: checked before anything is sent. A can stands to within
-0.2 mm of its predicted place, the arm's servos track their set-points to about a millimetre."""
 
 FINGER_SLACK = 0.0015
 """Metres of air between the fingers and the can they come down around or let go of: the fingers
@@ -183,13 +179,11 @@ class _Planner:
         return self.checker.pinch(self.rail, self.lift, self.joints)
 
     def _reachable(self, target: np.ndarray) -> bool:
-        from tamp_mj.arms.jaco_layout import REACH_FAR, REACH_NEAR, carriage_y
-
         ahead = target[1] - carriage_y(self.layout)
-        return REACH_NEAR - 1e-9 <= ahead <= REACH_FAR + 1e-9
+        return JACO_REACH_NEAR - 1e-9 <= ahead <= JACO_REACH_FAR + 1e-9
 
     def _check(self, fluent: str) -> None:
-        """Refuses the step if the arm at the current set-points, or the held can, comes within CLEARANCE of an obstacle."""
+        """Refuses the step if the arm at the current set-points, or the held can, comes within JACO_CLEARANCE of an obstacle."""
         hit = self.checker.obstacle(self.rail, self.lift, self.joints, self.grip, self.before, self.held, self.ignored)
         if hit is not None:
             raise _Refused(Refusal(f"collision with {hit}", fluent))
@@ -207,7 +201,7 @@ class _Refused(Exception):
 
 
 class Clearance:
-    """A copy of the scene in which every robot geom and the held can carry CLEARANCE as a contact margin:
+    """A copy of the scene in which every robot geom and the held can carry JACO_CLEARANCE as a contact margin:
     a pose is checked by placing the arm and the cans in it and running MuJoCo's collision detection."""
 
     def __init__(self, rig: "JacoRig") -> None:
@@ -216,7 +210,7 @@ class Clearance:
         model = copy.deepcopy(rig.model)
         self.rig, self.model, self.data = rig, model, mujoco.MjData(model)
         self.robot = {g for g in range(model.ngeom) if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith(PREFIX) and model.geom_contype[g]}
-        model.geom_margin[list(self.robot)] = CLEARANCE
+        model.geom_margin[list(self.robot)] = JACO_CLEARANCE
         problem = rig.layout.problem
         self.can_geom = {c: model.geom(f"can_{c}").id for c in problem.cans}
         self.can_qpos = {c: int(model.jnt_qposadr[model.joint(f"can_{c}").id]) for c in problem.cans}
@@ -276,7 +270,7 @@ class Clearance:
 
     def obstacle(self, rail: float, lift: float, joints: np.ndarray, grip: np.ndarray, state: SymbolicState,
                  held: str | None, ignored: str | None) -> str | None:
-        """'board s2' or 'can c1' if the arm or the held can comes within CLEARANCE of it, else None."""
+        """'board s2' or 'can c1' if the arm or the held can comes within JACO_CLEARANCE of it, else None."""
         started = time.perf_counter()
         try:
             return self._obstacle(rail, lift, joints, grip, state, held, ignored)
@@ -295,7 +289,7 @@ class Clearance:
                 centre = can_position(layout, can, state) if state.cans[can].shelf is not None else np.array([0, 0, -5.0])
             data.qpos[address : address + 7] = [*centre, 1, 0, 0, 0]
         if held is not None:
-            model.geom_margin[self.can_geom[held]] = CLEARANCE
+            model.geom_margin[self.can_geom[held]] = JACO_CLEARANCE
         mujoco.mj_kinematics(model, data)
         mujoco.mj_collision(model, data)
         if held is not None:
