@@ -103,3 +103,17 @@ def assert_realised(problem: Problem, plan: Sequence[Action] | None = None) -> E
     assert record.goal_reached and len(executor.records) == len(plan)
     assert executor.read_state().goal_reached()
     return executor
+
+
+def assert_mirrored(problem: Problem, plan: Sequence[Action] | None = None, arm: str = "jaco") -> Executor:
+    """Executes `plan` (default: the reference plan) with `arm` and asserts every step applied, consistent and
+    settled, and the goal reached, predicted and in physics; returns the executor."""
+    plan = reference_plan(problem) if plan is None else plan
+    executor = Executor(problem, arm=arm)
+    for action in plan:
+        record = executor.step(action)
+        assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"
+        assert record.consistent, [str(m) for m in record.mismatches]
+        assert record.settled, f"step {record.step} {record.action} did not settle"
+    assert record.goal_reached and executor.read_state().goal_reached()
+    return executor

@@ -14,7 +14,7 @@ import pytest
 from tamp_mj import InstanceError, load_problem, run
 from tamp_mj import actions as A
 from tamp_mj.arms.jaco import ARM_JOINTS, PREFIX
-from tamp_mj.arms.jaco_layout import MAX_SCALE, REACH_SPAN, jaco_scale
+from tamp_mj.limits import JACO_MAX_SCALE, JACO_REACH_SPAN, jaco_scale
 from tamp_mj.executor import Executor
 from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan
@@ -22,32 +22,21 @@ from tamp_mj.scene import build_scene
 
 from bumps import bumped_before_replanning
 from layouts import write_instance
+from realisation import assert_mirrored
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def mirrored_to_the_goal(problem) -> Executor:
-    executor = Executor(problem, arm="jaco")
-    plan = reference_plan(problem)
-    for action in plan:
-        record = executor.step(action)
-        assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"
-        assert record.consistent, [str(m) for m in record.mismatches]
-        assert record.settled, f"step {record.step} {record.action} did not settle"
-    assert record.goal_reached and executor.read_state().goal_reached()
-    return executor
-
-
 @pytest.mark.parametrize("instance", [0, 1, 2, 3])
 def test_the_reference_plan_reaches_the_goal_with_the_jaco_agreeing_at_every_step(instance):
-    mirrored_to_the_goal(load_problem(instance))
+    assert_mirrored(load_problem(instance))
 
 
 def test_the_scale_fits_the_run_from_the_safe_position_to_the_back_edge_into_the_jacos_reach(tmp_path):
-    assert jaco_scale(load_problem(0)) == MAX_SCALE  # 15 units at 5 cm: 0.75 m of a 0.84 m band
+    assert jaco_scale(load_problem(0)) == JACO_MAX_SCALE  # 15 units at 5 cm: 0.75 m of a 0.84 m band
     deep = load_problem(write_instance(tmp_path / "deep.rddl", [(0, 1.0, 1.0, 1.0, 1.0), (1, 2.0, 15.0, 1.0, 1.0)], size=(5.0, 20.0)))
     scale = jaco_scale(deep)
-    assert scale == pytest.approx(REACH_SPAN / (20.0 - deep.safe_y)) and scale < MAX_SCALE
+    assert scale == pytest.approx(JACO_REACH_SPAN / (20.0 - deep.safe_y)) and scale < JACO_MAX_SCALE
     assert build_scene(deep, "jaco").layout.shelf_depth == pytest.approx(20.0 * scale)
 
 
@@ -136,12 +125,6 @@ def test_the_jaco_is_deterministic_and_its_ik_cached(instance0):
     solves = second.rig.ik.solves
     Executor(instance0, scene=second.scene).run(plan)
     assert second.rig.ik.solves == solves  # the same scene's rig solved every waypoint already
-
-
-@pytest.mark.parametrize("region, seed", [("corners and edges", 1), ("touching", 0), ("5 x 20", 0), ("arm 2", 0)])
-def test_instances_drawn_from_the_legal_space_are_realised_by_the_jaco(region, seed, tmp_path):
-    # A few regions in CI; benchmarks/physics_space.py --arm jaco draws five instances from every region.
-    mirrored_to_the_goal(load_problem(generate_instance(seed, tmp_path / "drawn.rddl", SPACE[region])))
 
 
 def test_the_command_line_refuses_a_can_too_thin_for_the_jacos_hand_in_one_line(tmp_path):

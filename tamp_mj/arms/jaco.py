@@ -61,11 +61,12 @@ SQUEEZE = 0.1
 finger presses with its own servo, so the three press alike and the closing hand does not push the can
 aside (one grip on all three fingers pushed it towards the lone thumb by up to 6 mm)."""
 
-LIFT_SPEED = 0.15
-JOINT_SPEED = 0.6
-RAIL_SPEED = 0.25
-GRIP_SPEED = 1.5
-"""Mean speeds of the set-points (m/s for rail and lift, rad/s for joints and fingers)."""
+LIFT_SPEED = 0.3
+JOINT_SPEED = 1.2
+RAIL_SPEED = 0.5
+GRIP_SPEED = 3.0
+"""Mean speeds of the set-points (m/s for rail and lift, rad/s for joints and fingers); twice those of the
+first version, which took 1.5 times the CPU time per plan with the same largest position error."""
 
 SETTLE_JOINT = 0.004
 """Radians (or metres, for rail and lift) within which every servoed joint must be at its set-point."""
