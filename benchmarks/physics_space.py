@@ -3,8 +3,8 @@ tamp_mj.generator.SPACE (and the paper's four instances) executed in physics, wi
 
     python benchmarks/physics_space.py [--seeds 5] [--arm gantry|jaco]
 
-Prints a Markdown table per region: instances drawn, refused by the arm's physical limits and planned,
-plan steps, the share of steps at which
+Prints a Markdown table per region: instances drawn, refused by the arm's limits and planned, plans refused
+by the arm's limits (tamp_mj.realisable.check_plan; they are not executed), plan steps, the share of steps at which
 physics agreed, goals reached in physics, the largest position error at any step (RDDL units) and the
 wall time of physics per plan step; a plan that physics stops is named on stderr. The seeds are those
 of tests/test_legal_space.py.
@@ -21,12 +21,13 @@ from pathlib import Path
 from tamp_mj import load_problem
 from tamp_mj.arms import ARMS, DEFAULT_ARM
 from tamp_mj.episode import FAILURES, ExecutorWorld, Stop, run_episode
-from tamp_mj.errors import InstanceError, PhysicsError, PlanningError, StateError
+from tamp_mj.errors import InstanceError, PhysicsError, PlanningError, PreconditionError, StateError
 from tamp_mj.executor import Executor
 from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.base import PlanResult
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
+from tamp_mj.realisable import check_plan
 
 
 def position_error(record) -> float:
@@ -43,7 +44,7 @@ def measure(name: str, problems: list[Problem], arm: str) -> dict[str, float]:
 
     A plan that physics stops (a blow-up) counts with the steps it ran and no goal; it is named on stderr,
     as is an instance the arm's limits refuse and a step the arm refused."""
-    row = {"drawn": len(problems), "refused": 0, "planned": 0, "steps": 0, "consistent": 0, "goals": 0, "error": 0.0, "wall": 0.0}
+    row = {"drawn": len(problems), "refused": 0, "planned": 0, "plans refused": 0, "steps": 0, "consistent": 0, "goals": 0, "error": 0.0, "wall": 0.0}
     for problem in problems:
         try:
             world = ExecutorWorld.build(problem, arm=arm)
@@ -59,6 +60,12 @@ def measure(name: str, problems: list[Problem], arm: str) -> dict[str, float]:
         except PlanningError:
             continue
         row["planned"] += 1
+        try:
+            check_plan(problem, plan, arm)
+        except PreconditionError as error:
+            print(f"{name}: {problem.instance_path.name}: plan refused: {error}", file=sys.stderr, flush=True)
+            row["plans refused"] += 1
+            continue
         started = time.perf_counter()
         try:
             given = PlanResult("given", list(plan), 0.0)
@@ -95,8 +102,8 @@ def main() -> None:
     parser.add_argument("--arm", choices=ARMS, default=DEFAULT_ARM)
     args = parser.parse_args()
     print(f"arm: {args.arm}\n")
-    print("| region | drawn | refused by the arm's limits | planned | plan steps | consistent steps | goal in physics | max position error | ms per plan step |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| region | drawn | refused by the arm's limits | planned | plans refused by the arm's limits | plan steps | consistent steps | goal in physics | max position error | ms per plan step |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     total = {"steps": 0, "wall": 0.0, "error": 0.0, "consistent": 0}
     with tempfile.TemporaryDirectory() as folder:
         regions = {"paper instances 0-3": [load_problem(i) for i in range(4)]}
@@ -111,8 +118,8 @@ def main() -> None:
             share = 100.0 * row["consistent"] / row["steps"] if row["steps"] else 0.0
             per_step = 1000.0 * row["wall"] / row["steps"] if row["steps"] else 0.0
             print(
-                f"| {name} | {row['drawn']} | {row['refused']} | {row['planned']} | {row['steps']} | {share:.1f} % | "
-                f"{row['goals']}/{row['planned']} | {row['error']:.4f} | {per_step:.0f} |",
+                f"| {name} | {row['drawn']} | {row['refused']} | {row['planned']} | {row['plans refused']} | {row['steps']} | {share:.1f} % | "
+                f"{row['goals']}/{row['planned'] - row['plans refused']} | {row['error']:.4f} | {per_step:.0f} |",
                 flush=True,
             )
     print(
