@@ -24,9 +24,8 @@ REFUSED = {
     ("3 x 3, arm 0.5", 0): "instance",  # a side of 0.51 units: too thin for the fingers at 5 cm per unit
     ("3 x 3, arm 0.5", 1): "instance",
     ("wide cans", 0): "instance",
-    ("touching", 0): "plan",  # a grasp beside a touching can (the mirror, on the meshes, finds 0.2 mm to spare)
-    ("5 x 20", 0): "plan",  # put-downs within the fingers' reach of a can, at 3.36 cm per unit
-    ("5 x 20", 1): "plan",  # (the mirror refuses this one at its step as well)
+    ("touching", 0): "plan",  # a grasp beside a touching can, 0.3 mm short (the mirror realises it on the meshes)
+    ("5 x 20", 1): "plan",  # a put-down within the fingers' reach of a can, at 3.36 cm per unit (the mirror refuses it too)
 }
 """The instances the Jaco's limits refuse, and where. The reference planner places cans without knowing the
 Jaco's fingers, so a change to it may move a put-down into or out of their reach: then this table changes."""
