@@ -25,6 +25,7 @@ from tamp_mj.planners import get_planner  # noqa: E402
 from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
 from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
+from tamp_mj.realisable import plan_for_arm  # noqa: E402
 from tamp_mj.arms import ARMS, DEFAULT_ARM  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
@@ -221,7 +222,7 @@ def execute(options: Options, log=print) -> RunResult:
     log(_header())
     episode = run_episode(
         world,
-        lambda state, _: planner(problem, state, options.seed, dict(options.planner_options)),
+        lambda state, _: plan_for_arm(planner, problem, options.arm, state, options.seed, options.planner_options, options.seed),
         horizon=problem.horizon,
         replan=options.replan,
         stop_at_mismatch=options.stop_at_mismatch,
