@@ -26,13 +26,13 @@ from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, c
 from tamp_mj.problem import Problem, load_problem  # noqa: E402
 from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
 from tamp_mj.realisable import plan_for_arm  # noqa: E402
-from tamp_mj.arms import ARMS, DEFAULT_ARM  # noqa: E402
+from tamp_mj.arms import ARMS, RUN_ARM  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 USAGE = (
     "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-guided|jaxplan-paper] "
     f"[domain={'|'.join(DOMAINS)}|PATH] [seed=N] [render=true|false] [out=DIR] [replan=K] "
-    "[on_mismatch=continue|stop] [arm=gantry|jaco] [KEY=VALUE planner options]"
+    "[on_mismatch=continue|stop] [arm=jaco|gantry] [KEY=VALUE planner options]"
 )
 
 MAX_SEED = 2**32 - 1
@@ -47,7 +47,7 @@ RUN_OPTIONS: dict[str, Option] = {
     "out": text("the output directory (default out); a finished run replaces the previous run's files there"),
     "replan": integer("replan every K steps from the state physics reads back (default: plan once)", minimum=1),
     "on_mismatch": choice("what a disagreement of the mirror does (default continue)", "continue", "stop"),
-    "arm": choice(f"the arm that executes the plan (default {DEFAULT_ARM})", *ARMS),
+    "arm": choice(f"the arm that executes the plan (default {RUN_ARM})", *ARMS),
 }
 """The run's own options, typed and checked as planners' options are (tamp_mj.planners.options)."""
 
@@ -64,7 +64,7 @@ class Options:
     out: Path = Path("out")
     replan: int | None = None
     stop_at_mismatch: bool = False
-    arm: str = DEFAULT_ARM
+    arm: str = RUN_ARM
     planner_options: dict[str, Any] = field(default_factory=dict)
 
 
@@ -93,7 +93,7 @@ def parse_args(argv: Sequence[str]) -> Options:
         out=Path(out),
         replan=replan,
         stop_at_mismatch=mismatch == "stop",
-        arm=_run_option(values, "arm", DEFAULT_ARM),
+        arm=_run_option(values, "arm", RUN_ARM),
         planner_options=_planner_options(plan, planner_options),
     )
 

@@ -106,7 +106,7 @@ def test_a_can_too_small_for_the_pads_loads_but_the_scene_refuses_it_naming_the_
 def test_the_command_line_refuses_a_can_too_small_before_planning_in_one_line(tmp_path):
     path = write_instance(tmp_path / "tiny.rddl", [(0, 2.0, 2.0, 1.0, 0.2), (1, 4.0, 7.0, 1.0, 1.0)])
     done = subprocess.run(
-        [sys.executable, "-m", "tamp_mj.run", f"instance={path}", "render=false", f"out={tmp_path / 'out'}"],
+        [sys.executable, "-m", "tamp_mj.run", f"instance={path}", "arm=gantry", "render=false", f"out={tmp_path / 'out'}"],
         cwd=ROOT, capture_output=True, text=True, timeout=120,
     )
     lines = done.stderr.strip().splitlines()

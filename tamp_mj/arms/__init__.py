@@ -8,7 +8,11 @@ ARMS = ("gantry", "jaco")
 """Every arm's name, as `arm=` takes it."""
 
 DEFAULT_ARM = "gantry"
-"""The arm a scene gets unless told otherwise."""
+"""The arm a scene, an executor and the physics environment get unless told otherwise: the gantry, whose geometry
+is the domain's own and whose plan steps cost less than half the Jaco's wall time (benchmarks/physics_arms.py)."""
+
+RUN_ARM = "jaco"
+"""The arm `python -m tamp_mj.run` executes plans with unless told otherwise: the real arm."""
 
 
 def get_arm(name: str) -> Arm:
