@@ -19,13 +19,13 @@ import numpy as np
 from tamp_mj.errors import InstanceError, TampError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.instance_file import EPSILON, SAFE_POSITION_Y, PlacedCan, instance_rddl
-from tamp_mj.limits import MIN_CAN_SIDE, SIDE_SLACK
+from tamp_mj.arms.limits import MIN_CAN_SIDE, SIDE_SLACK
 from tamp_mj.problem import load_problem
 from tamp_mj.processes import is_running
 
 # Cans are placed at least this far apart (RDDL units) unless a spec asks for
 # less. Physics needs no gap (a footprint holds its can and the pads, see
-# layout.PAD_ROOM); the default keeps the generator's output as it always was.
+# gantry_layout.PAD_ROOM); the default keeps the generator's output as it always was.
 CAN_CLEARANCE = 0.5
 
 # Placements are retried this many times per can before the request is
@@ -129,7 +129,7 @@ def check_spec(seed: int, spec: GeneratorSpec) -> None:
         bounds = getattr(spec, field)
         if bounds is not None and bounds[0] > bounds[1]:
             refuse(field, f"MIN ({bounds[0]}) exceeds MAX ({bounds[1]})")
-        # Sides are drawn in hundredths, so the thinnest can drawn is MIN rounded; physics refuses thinner (tamp_mj.limits).
+        # Sides are drawn in hundredths, so the thinnest can drawn is MIN rounded; physics refuses thinner (tamp_mj.arms.limits).
         if bounds is not None and round(bounds[0], 2) < MIN_CAN_SIDE - SIDE_SLACK:
             refuse(
                 field,

@@ -18,7 +18,7 @@ from pyRDDLGym.core.parser.reader import RDDLReader
 
 from tamp_mj.errors import InstanceError, UsageError
 from tamp_mj.geometry import Rect, footprint
-from tamp_mj.limits import check_instance
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.rddl_files import INSTANCE_NUMBERS, domain_path, instance_path
 from tamp_mj.symbolic_state import SymbolicState
 from tamp_mj.validation import MAX_HORIZON, state_violations, validate_fluents
@@ -185,7 +185,7 @@ def _named(value: object, field: str) -> str | Path:
 
 def load_problem(instance: int | str | Path, domain: str | Path = "deterministic", arm: str | None = None) -> Problem:
     """Loads and validates an instance (0 to 3 or a path) of a domain (a name of rddl_files.DOMAINS or a path);
-    with `arm` (tamp_mj.arms.ARMS), also that arm's limits (tamp_mj.limits)."""
+    with `arm` (tamp_mj.arms.ARMS), also that arm's limits (tamp_mj.arms.limits)."""
     dom, inst = domain_path(_named(domain, "domain")), instance_path(_named(instance, "instance"))
     model = _read_model(dom, inst)
     if model.domain_name != "can_storage":

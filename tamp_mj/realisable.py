@@ -8,7 +8,7 @@ from typing import Any, Mapping, Sequence
 
 from tamp_mj.actions import Action, describe
 from tamp_mj.errors import PreconditionError
-from tamp_mj.limits import limits_of
+from tamp_mj.arms.limits import limits_of
 from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.planners import Planner, PlanResult
 from tamp_mj.problem import Problem

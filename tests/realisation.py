@@ -9,8 +9,9 @@ import mujoco
 import numpy as np
 
 from tamp_mj.actions import Action
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import CONTROL_PERIOD, Executor
-from tamp_mj.layout import CAN_HEIGHT, METRES_PER_UNIT
+from tamp_mj.layout import CAN_HEIGHT
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
 from tamp_mj.scene import Scene, build_scene

@@ -12,7 +12,8 @@ import pytest
 from tamp_mj import StateError, load_problem
 from tamp_mj.abstraction import fluent_values, read_fluents, read_state
 from tamp_mj.arms.gantry import arm_targets
-from tamp_mj.layout import LIFT, METRES_PER_UNIT, can_position
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT, pad_length
+from tamp_mj.layout import LIFT, can_position
 from tamp_mj.scene import build_scene
 from tamp_mj.symbolic_state import CanState
 
@@ -97,7 +98,7 @@ def test_a_held_can_rides_lifted_in_front_of_the_tip_with_the_pads_on_its_middle
     assert targets.z == pytest.approx(layout.board_tops["s1"] + LIFT)
     assert free.reach == 0.0 and free.grip == 0.0
     # The pads' middle (half a pad behind the tip, plus the reach) is the can's middle.
-    pads_middle = targets.y - 0.5 * layout.pad_length + targets.reach
+    pads_middle = targets.y - 0.5 * pad_length(layout) + targets.reach
     assert pads_middle == pytest.approx(can_position(layout, "c0", state)[1])
     assert 0 < targets.grip < layout.can_radii["c0"]
     assert targets.x == pytest.approx((2.5 - 5.0) * METRES_PER_UNIT)

@@ -9,8 +9,8 @@ import pytest
 
 from tamp_mj import actions as A
 from tamp_mj import load_problem
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import Executor
-from tamp_mj.layout import METRES_PER_UNIT
 from tamp_mj.run import main
 
 # Instance 2 in two concurrent steps: fetch c0 from s1, bring it to s2 and put it down.

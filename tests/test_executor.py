@@ -11,9 +11,9 @@ import pytest
 from tamp_mj import PhysicsError, Simulator, load_problem
 from tamp_mj import actions as A
 from tamp_mj.actions import boolean_parts, split
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import Executor, consistency_rate
 from tamp_mj.generator import GeneratorSpec, generate_instance
-from tamp_mj.layout import METRES_PER_UNIT
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.rddl_files import DOMAINS
 

@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from tamp_mj import InstanceError, generator, load_problem
 from tamp_mj.generator import MAX_CANS, MAX_SHELVES, SPACE, GeneratorSpec, generate_instance, instance_text, main
-from tamp_mj.limits import check_instance
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.geometry import Rect
 
 

@@ -14,7 +14,7 @@ import pytest
 from tamp_mj import InstanceError, load_problem, run
 from tamp_mj import actions as A
 from tamp_mj.arms.jaco import ARM_JOINTS, PREFIX
-from tamp_mj.limits import JACO_MAX_SCALE, JACO_REACH_SPAN, jaco_scale
+from tamp_mj.arms.limits import JACO_MAX_SCALE, JACO_REACH_SPAN, jaco_scale
 from tamp_mj.executor import Executor
 from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan

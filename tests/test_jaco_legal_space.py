@@ -1,6 +1,6 @@
 """The Jaco over the legal instance space: each instance drawn (edges, corners, touching cans, other shelf, arm and
 can sizes, 2 to 6 shelves, and the paper's four) is realised to the goal with every step consistent, or refused
-by the Jaco's limits before any physics runs (tamp_mj.limits): the instance when it is loaded, or the first
+by the Jaco's limits before any physics runs (tamp_mj.arms.limits): the instance when it is loaded, or the first
 step of its plan that the Jaco cannot do (tamp_mj.realisable)."""
 
 from __future__ import annotations

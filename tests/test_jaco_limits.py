@@ -1,4 +1,4 @@
-"""Each class of legal instances and steps the Jaco cannot realise is refused by its limits (tamp_mj.limits),
+"""Each class of legal instances and steps the Jaco cannot realise is refused by its limits (tamp_mj.arms.limits),
 with one line naming the file or the step, the fluent and the cans; the gantry realises them all."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from tamp_mj import InstanceError, load_problem
 from tamp_mj import actions as A
 from tamp_mj.errors import PreconditionError
 from tamp_mj.executor import Executor
-from tamp_mj.limits import FINGER_REACH, JACO_MAX_CAN_RADIUS, finger_boxes
+from tamp_mj.arms.limits import FINGER_REACH, JACO_MAX_CAN_RADIUS, finger_boxes
 from tamp_mj.realisable import check_plan
 
 from finger_reach import finger_reach

@@ -14,7 +14,7 @@ from realisation import assert_realised
 from tamp_mj import InstanceError, load_problem
 from tamp_mj import actions as A
 from tamp_mj.generator import SPACE, generate_instance
-from tamp_mj.limits import MIN_CAN_SIDE
+from tamp_mj.arms.limits import MIN_CAN_SIDE
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.scene import build_scene
 

@@ -11,9 +11,10 @@ from tamp_mj import load_problem
 from tamp_mj.abstraction import is_upright, read_fluents
 from tamp_mj.arms.gantry import MODEL as GANTRY_MODEL
 from tamp_mj.arms.gantry import open_grip
+from tamp_mj.arms.gantry_layout import HEADROOM, METRES_PER_UNIT
 from tamp_mj.executor import Executor
 from tamp_mj.generator import GeneratorSpec, generate_instance
-from tamp_mj.layout import CAN_HEIGHT, HEADROOM, METRES_PER_UNIT
+from tamp_mj.layout import CAN_HEIGHT
 from tamp_mj.scene import BASE_MODEL, build_scene
 
 

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, Sequence
+from typing import TYPE_CHECKING, Protocol, Sequence
 
 import mujoco
 import numpy as np
 
 from tamp_mj.layout import Layout
-from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
+
+if TYPE_CHECKING:
+    from tamp_mj.problem import Problem  # the problem imports the arms' limits
 
 
 @dataclass(frozen=True)

@@ -10,22 +10,20 @@ import mujoco
 import numpy as np
 
 from tamp_mj.arms.base import ArmPose, Primitive, Refusal, Segment
-from tamp_mj.layout import (
+from tamp_mj.arms.gantry_layout import (
     BOOM_FILL,
     BOOM_HEIGHT,
-    CAN_HEIGHT,
     GRIP_CLEARANCE,
     GRIP_SQUEEZE,
-    LIFT,
     PAD_BOTTOM,
     PAD_RISE,
     PAD_THICKNESS,
     PAD_TOP,
-    POST_SIZE,
-    Layout,
     make_layout,
+    pad_length,
 )
-from tamp_mj.limits import check_instance
+from tamp_mj.layout import CAN_HEIGHT, LIFT, POST_SIZE, Layout
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -98,11 +96,11 @@ def grasp_reach(layout: Layout, depth: float, can: str) -> float:
     """The reach (m) that centres the pads on a can whose front is `depth` RDDL units ahead of the tip."""
     size_y = layout.problem.can_sizes[can][1]
     # At zero reach the pads end at the tip; their middle is half a pad behind it.
-    return (depth + 0.5 * size_y) * layout.scale + 0.5 * layout.pad_length
+    return (depth + 0.5 * size_y) * layout.scale + 0.5 * pad_length(layout)
 
 
 def open_grip(layout: Layout, can: str) -> float:
-    """The pad opening (m) that clears `can` by GRIP_CLEARANCE and stays inside its footprint (see layout.PAD_ROOM)."""
+    """The pad opening (m) that clears `can` by GRIP_CLEARANCE and stays inside its footprint (see gantry_layout.PAD_ROOM)."""
     return layout.can_radii[can] + GRIP_CLEARANCE
 
 
@@ -122,7 +120,7 @@ class Gantry:
     post_setback = 0.0
 
     def check_limits(self, problem: Problem) -> None:
-        """The pads' limit on a can's side (tamp_mj.limits.GantryLimits)."""
+        """The pads' limit on a can's side (tamp_mj.arms.limits.GantryLimits)."""
         check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
@@ -258,7 +256,7 @@ def _fit_arm(spec: mujoco.MjSpec, layout: Layout) -> None:
         "arm_x": (layout.world_x(bounds.x0 + 0.5 * problem.arm_width), layout.world_x(bounds.x1 - 0.5 * problem.arm_width)),
         "arm_y": (safe_y, layout.shelf_depth),
         "arm_z": (0.0, max(layout.board_tops.values()) + CAN_HEIGHT),
-        "reach": (0.0, (problem.epsilon + deepest) * s + layout.pad_length),
+        "reach": (0.0, (problem.epsilon + deepest) * s + pad_length(layout)),
         "shift": (-0.5 * widest * s, 0.5 * widest * s),
         "lower": (0.0, PAD_RISE),
         "pad_left": (0.0, 0.5 * widest * s),
@@ -278,7 +276,7 @@ def _fit_hand(spec: mujoco.MjSpec, layout: Layout) -> None:
     """Sizes the pads to the thinnest can and hangs the hand raised, its pads above every can's top.
 
     At zero reach the pads end at the tip; `lower` brings them down by PAD_RISE onto a can."""
-    length = layout.pad_length
+    length = pad_length(layout)
     centre = 0.5 * (PAD_BOTTOM + PAD_TOP)
     spec.body("hand").pos = [0, -0.5 * length, centre + PAD_RISE]
     for side, sign in (("pad_left", -1.0), ("pad_right", 1.0)):

@@ -32,7 +32,7 @@ from tamp_mj.arms.jaco_layout import (
     rail_offset,
 )
 from tamp_mj.layout import CAN_HEIGHT, Layout
-from tamp_mj.limits import check_instance
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -86,7 +86,7 @@ class Jaco:
     """The hand, 9 cm across, reaches past the shelf's edges over a can in a corner."""
 
     def check_limits(self, problem: Problem) -> None:
-        """Reach, shelf depth and can sizes for the hand (tamp_mj.limits.JacoLimits)."""
+        """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.limits.JacoLimits)."""
         check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:

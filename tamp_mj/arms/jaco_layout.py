@@ -1,4 +1,4 @@
-"""Where the Jaco's instance stands in metres: the board pitch, the hand's heights, the rail's offset (its limits and scale rule: tamp_mj.limits)."""
+"""Where the Jaco's instance stands in metres: the board pitch, the hand's heights, the rail's offset (its limits and scale rule: tamp_mj.arms.limits)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tamp_mj.layout import BOARD_THICKNESS, BOTTOM_BOARD_TOP, CAN_HEIGHT, LIFT, Layout
-from tamp_mj.limits import JACO_REACH_FAR, jaco_can_radius, jaco_scale
+from tamp_mj.arms.limits import JACO_REACH_FAR, jaco_can_radius, jaco_scale
 from tamp_mj.symbolic_state import SymbolicState
 
 if TYPE_CHECKING:
@@ -40,7 +40,7 @@ def make_jaco_layout(problem: Problem) -> Layout:
     pitch = BOARD_THICKNESS + CAN_HEIGHT + HEADROOM
     board_tops = {shelf: BOTTOM_BOARD_TOP + i * pitch for i, shelf in enumerate(problem.shelves)}
     radii = {can: jaco_can_radius(size, scale) for can, size in problem.can_sizes.items()}
-    return Layout(problem, board_tops, radii, pad_length=0.0, scale=scale, headroom=HEADROOM)
+    return Layout(problem, board_tops, radii, scale, HEADROOM)
 
 
 def rail_offset(layout: Layout, pinch_y: float) -> float:

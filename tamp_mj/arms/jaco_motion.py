@@ -12,7 +12,7 @@ import numpy as np
 from tamp_mj.arms.base import Primitive, Refusal, Segment
 from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, carriage_y, held_reach, pinch_target, rail_offset
 from tamp_mj.layout import CAN_HEIGHT, can_position
-from tamp_mj.limits import JACO_CLEARANCE, JACO_REACH_FAR, JACO_REACH_NEAR
+from tamp_mj.arms.limits import JACO_CLEARANCE, JACO_REACH_FAR, JACO_REACH_NEAR
 from tamp_mj.symbolic_state import SymbolicState
 
 if TYPE_CHECKING:

@@ -2,7 +2,7 @@
 
 On a CPU (EGL on Mesa's llvmpipe) a frame's cost is filling the pixels: the textured floor covers
 most of the view and multisampling doubles the work. The floor, the shelves' frame and boards and
-the gantry's rail never move, and neither do the camera and the lights, so they are rendered once,
+an arm's rail never move, and neither do the camera and the lights, so they are rendered once,
 multisampled, with their depth; each frame renders only the bodies that move, on an empty
 background, and takes their pixel wherever it is nearer than the background's. Without shadows,
 reflections or transparency, no pixel of a moving body depends on the static ones, so a frame is

@@ -12,7 +12,7 @@ import numpy as np
 
 from tamp_mj.errors import InstanceError
 from tamp_mj.geometry import Rect
-from tamp_mj.layout import METRES_PER_UNIT, MIN_CAN_RADIUS, PAD_ROOM
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT, MIN_CAN_RADIUS, PAD_ROOM
 from tamp_mj.symbolic_state import SymbolicState
 from tamp_mj.validation import Violation
 
