@@ -7,7 +7,7 @@ Part 1 executes the instance's reference plan in physics with each recorder and 
 adds to the run: frames per second, milliseconds per frame, wall and CPU seconds per second of
 video (the run without video taken off; CPU includes ffmpeg's process), and how far the new frames
 are from the old ones. Whatever the recorder does in threads or processes is counted. Part 2 runs the main job
-(`python -m tamp_mj.run instance=N --plan P`) with each recorder, each in a fresh process, and
+(`python -m tamp_mj.run instance=N --plan P arm=gantry`) with each recorder, each in a fresh process, and
 prints its time split from report.json. The previous recorder is reproduced below as it was: a full multisampled render of
 every frame, a new matplotlib figure per drawing, x264's default preset, PNGs at zlib's default
 level.
@@ -191,7 +191,8 @@ def job_table(instance: str, plan: str, runs: int) -> None:
 def as_job(kind: str, instance: str, plan: str, out: str) -> int:
     """`python -m tamp_mj.run instance=... --plan ... out=...` with recorder `kind`."""
     tamp_mj.render.VideoRecorder = RECORDERS[kind]  # run.py imports it from tamp_mj.render when it renders
-    return run_main([f"instance={instance}", "--plan", plan, f"out={out}"])
+    # The gantry, as when this benchmark's tables were measured (the command line's default is now the Jaco).
+    return run_main([f"instance={instance}", "--plan", plan, "arm=gantry", f"out={out}"])
 
 
 def main() -> None:

@@ -62,7 +62,8 @@ def _physics(instance: str, domain: str, seed: int, replan: int | None, options:
     from tamp_mj.run import Options, execute
 
     with tempfile.TemporaryDirectory() as out:
-        opts = Options(instance=instance, domain=domain, plan="jaxplan", seed=seed, render=False, out=Path(out),
+        # The gantry, as when this benchmark's tables were measured (the command line's default is now the Jaco).
+        opts = Options(instance=instance, domain=domain, plan="jaxplan", seed=seed, render=False, out=Path(out), arm="gantry",
                        replan=replan, planner_options={**options, "progress": False, **({"replan": replan} if replan else {})})
         started = time.perf_counter()
         try:
