@@ -9,8 +9,9 @@ import mujoco
 import numpy as np
 
 from tamp_mj.actions import Action
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import CONTROL_PERIOD, Executor
-from tamp_mj.layout import CAN_HEIGHT, METRES_PER_UNIT
+from tamp_mj.layout import CAN_HEIGHT
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.problem import Problem
 from tamp_mj.scene import Scene, build_scene
@@ -102,4 +103,18 @@ def assert_realised(problem: Problem, plan: Sequence[Action] | None = None) -> E
     assert not audit.violations, audit.violations[:5]
     assert record.goal_reached and len(executor.records) == len(plan)
     assert executor.read_state().goal_reached()
+    return executor
+
+
+def assert_mirrored(problem: Problem, plan: Sequence[Action] | None = None, arm: str = "jaco") -> Executor:
+    """Executes `plan` (default: the reference plan) with `arm` and asserts every step applied, consistent and
+    settled, and the goal reached, predicted and in physics; returns the executor."""
+    plan = reference_plan(problem) if plan is None else plan
+    executor = Executor(problem, arm=arm)
+    for action in plan:
+        record = executor.step(action)
+        assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"
+        assert record.consistent, [str(m) for m in record.mismatches]
+        assert record.settled, f"step {record.step} {record.action} did not settle"
+    assert record.goal_reached and executor.read_state().goal_reached()
     return executor

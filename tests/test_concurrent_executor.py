@@ -9,8 +9,8 @@ import pytest
 
 from tamp_mj import actions as A
 from tamp_mj import load_problem
+from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import Executor
-from tamp_mj.layout import METRES_PER_UNIT
 from tamp_mj.run import main
 
 # Instance 2 in two concurrent steps: fetch c0 from s1, bring it to s2 and put it down.
@@ -50,7 +50,9 @@ def test_a_part_that_does_not_apply_leaves_physics_where_it_was():
 
 def test_vanilla_jaxplan_on_the_concurrent_domain_reaches_the_goal_in_physics(tmp_path):
     # The paper's settings with a short budget: on this domain JaxPlan solves instance 2 within a few iterations.
-    code = main(["instance=2", "--plan", "jaxplan-paper", "domain=concurrent", "epochs=20", "batch=32",
+    # Its plan carries c0 off the shelf and back and regrasps it in 29 steps; each such cycle leaves the can
+    # 0.5 mm nearer the Jaco's carriage, so its mirror disagrees from the 137th step (docs/physics.md): the gantry.
+    code = main(["instance=2", "--plan", "jaxplan-paper", "domain=concurrent", "epochs=20", "batch=32", "arm=gantry",
                  "render=false", "progress=false", f"out={tmp_path}"])
     report = json.loads((tmp_path / "report.json").read_text())
     assert code == 0 and report["goal_reached_in_physics"]

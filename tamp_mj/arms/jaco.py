@@ -27,12 +27,12 @@ from tamp_mj.arms.jaco_layout import (
     RAISE,
     SHOULDER_HEIGHT,
     carriage_y,
-    check_jaco_limits,
     make_jaco_layout,
     pinch_target,
     rail_offset,
 )
 from tamp_mj.layout import CAN_HEIGHT, Layout
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 
@@ -61,11 +61,12 @@ SQUEEZE = 0.1
 finger presses with its own servo, so the three press alike and the closing hand does not push the can
 aside (one grip on all three fingers pushed it towards the lone thumb by up to 6 mm)."""
 
-LIFT_SPEED = 0.15
-JOINT_SPEED = 0.6
-RAIL_SPEED = 0.25
-GRIP_SPEED = 1.5
-"""Mean speeds of the set-points (m/s for rail and lift, rad/s for joints and fingers)."""
+LIFT_SPEED = 0.3
+JOINT_SPEED = 1.2
+RAIL_SPEED = 0.5
+GRIP_SPEED = 3.0
+"""Mean speeds of the set-points (m/s for rail and lift, rad/s for joints and fingers); twice those of the
+first version, which took 1.5 times the CPU time per plan with the same largest position error."""
 
 SETTLE_JOINT = 0.004
 """Radians (or metres, for rail and lift) within which every servoed joint must be at its set-point."""
@@ -85,8 +86,8 @@ class Jaco:
     """The hand, 9 cm across, reaches past the shelf's edges over a can in a corner."""
 
     def check_limits(self, problem: Problem) -> None:
-        """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.jaco_layout)."""
-        check_jaco_limits(problem)
+        """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.limits.JacoLimits)."""
+        check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
         """The Jaco's layout: its scale and board pitch."""
