@@ -35,6 +35,12 @@ class TampOptions:
     retries: int = _option(3, integer("times a state whose move requests found nothing is tried again, with fresh samples", 0, 100))
     variants: bool = _option(True, boolean(
         "once the search comes back to a state, also try moves before the booleans that work without one"))
+    restarts: bool = _option(True, boolean(
+        "where the search stalls, restart it from the start diversified: ties broken at random, random moves spread"))
+    stall: int = _option(30, integer("expansions without a better h after which an attempt counts as stalled", 1, 10**7))
+    spread: int = _option(3, integer("random working moves a diversified attempt tries before each boolean that works alone", 0, 64))
+    improve: float = _option(0.0, real(
+        "anytime: once a plan is found, go on with bounded attempts for this many times the time to it (0: stop)", 0.0, 1e3))
     move_successors: bool = _option(False, boolean("also try moves alone as successors (always on without booleans)"))
     move_candidates: int = _option(3, integer("successors kept from one move-alone request", 1, 64))
     shorten: bool = _option(True, boolean("cut detours from the found plan, checked in the exact model"))

@@ -70,7 +70,7 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
     try:
         search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
                         opts.move_successors, opts.expand_batch, opts.progress, opts.retries,
-                        opts.variants).run(start)
+                        opts.variants, opts.restarts, opts.stall, opts.improve, opts.spread, seed).run(start)
     except SearchFailed as failure:
         failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}
@@ -85,7 +85,8 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         "time_to_first_plan": first_plan,
         "compile_seconds": compile_seconds,
         "search": {"heuristic": heuristic.name, "expanded": search.expanded, "varied": search.varied, "resampled": search.resampled,
-                   "refined": search.refined, "generated": search.generated, "seconds": search.seconds, "steps": len(search.steps), "after_shortening": len(steps)},
+                   "refined": search.refined, "generated": search.generated, "seconds": search.seconds, "steps": len(search.steps), "after_shortening": len(steps),
+                   "attempts": search.attempts, "first_plan_seconds": search.first_plan_seconds},
         "proposer": proposer.stats.as_dict(),
     }
     if _runs_jaxplan(opts.jaxplan, task) and any(s.is_move for s in steps):

@@ -15,6 +15,7 @@ from tamp_mj.errors import PlanningError
 from tamp_mj.planners.tamp.compiled import batch_states, state_row
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.plan import Step
+from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.task import BooleanAction, State, Task
 
@@ -22,6 +23,12 @@ Heuristic = Callable[[dict], np.ndarray]
 
 # The stages of successor generation, cheapest first.
 EXPAND, VARY, SAMPLE, GRADIENT = "expand", "vary", "sample", "gradient"
+
+# Why an attempt ended.
+GOAL, TIME, BUDGET, STALLED, EMPTY = "goal", "time", "budget", "stalled", "empty"
+
+# A spread move must land a frozen fluent at least this far (RDDL units) from where the boolean alone leaves it.
+SPREAD_GAP = 1e-6
 
 # Reals are rounded to this many decimals in a state's duplicate-detection key.
 KEY_DECIMALS = 6
@@ -49,9 +56,30 @@ class Node:
     refined: bool = False
 
 
+class Attempt:
+    """One GBFS from the start: attempt 0 plain (ties broken by fewer steps), later ones diversified.
+
+    A diversified attempt breaks ties at random and also generates, beside each boolean
+    that works without a move, a few random moves before it (`Search.spread`): where a
+    plain attempt puts a can down where the arm happens to be, a diversified one also
+    tries it elsewhere, ranked alike. `bound` is the best plan's length so far: no
+    state as far from the start is kept.
+    """
+
+    def __init__(self, index: int, seed: int, bound: int | None) -> None:
+        self.index = index
+        self.bound = bound
+        self.diversified = index > 0
+        self.rng = np.random.default_rng((seed, index))
+
+    def tie(self, node: Node) -> float:
+        """The tie-breaker among entries of equal h."""
+        return self.rng.random() if self.diversified else float(node.g)
+
+
 @dataclass
 class SearchResult:
-    """The plan the search found, as primitive steps, and what finding it cost."""
+    """The plan the search found (the shortest over its attempts), as primitive steps, and what finding it cost."""
 
     macros: list[tuple[Step, ...]]
     expanded: int
@@ -60,6 +88,8 @@ class SearchResult:
     resampled: int = 0
     refined: int = 0
     varied: int = 0
+    attempts: list[dict] = field(default_factory=list)
+    first_plan_seconds: float = 0.0
 
     @property
     def steps(self) -> list[Step]:
@@ -101,7 +131,8 @@ class Search:
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
                  max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
-                 progress: bool, retries: int = 3, variants: bool = True) -> None:
+                 progress: bool, retries: int = 3, variants: bool = True, restarts: bool = True, stall: int = 30,
+                 improve: float = 0.0, spread: int = 3, seed: int = 0) -> None:
         self.task = task
         self.dynamics = dynamics
         self.heuristic = heuristic
@@ -114,32 +145,89 @@ class Search:
         self.progress = progress
         self.gradient = proposer.iterations > 0
         self.variants = variants
+        self.restarts = restarts
+        self.stall = stall
+        self.improve = improve
+        self.spread = spread
+        self.seed = seed
 
     def run(self, start: State) -> SearchResult:
-        """Searches from `start` until a step earns reward; SearchFailed (a PlanningError) when the budget runs out."""
+        """Searches from `start` in attempts until the budget runs out or the plan stops improving; SearchFailed (a
+        PlanningError) when no attempt found one.
+
+        Attempt 0 is the plain GBFS. Where it stalls (`stall` expansions without a better h)
+        and restarts are on, the search restarts from `start` with a diversified attempt
+        (`Attempt`). Once a plan is found, attempts go on while the anytime window lasts
+        (`improve` times the time to the first plan), bounded by the best plan's length.
+        """
         started = time.perf_counter()
-        task = self.task
+        deadline = started + self.time_limit
+        self._counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
+        self._generated = 0
+        self._last_stage = (EXPAND, 0.0)
+        best: Node | None = None
+        first_plan = None
+        attempts: list[dict] = []
+        while True:
+            attempt = Attempt(len(attempts), self.seed, best.g if best is not None else None)
+            goal, stopped = self._attempt(start, attempt, deadline, started)
+            attempts.append({"stopped": stopped, "steps": goal.g if goal is not None else None})
+            if goal is not None and (best is None or goal.g < best.g):
+                best = goal
+                first_plan = first_plan if first_plan is not None else time.perf_counter() - started
+            if stopped in (TIME, BUDGET):
+                break
+            if best is not None:
+                if time.perf_counter() - started >= first_plan * (1.0 + self.improve):
+                    break
+            elif not self.restarts:
+                break
+        seconds = time.perf_counter() - started
+        if best is not None:
+            return self._result(best, seconds, attempts, first_plan)
+        counts = self._counts
+        reason = self._reason(attempts[-1]["stopped"], counts)
+        info = {"expanded": counts[EXPAND], "varied": counts[VARY], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
+                "generated": self._generated, "seconds": seconds, "stopped": reason, "attempts": attempts}
+        if seconds > self.time_limit + 1.0:
+            # A stage is not interrupted: say which one ran past the limit, and for how long it ran.
+            stage, stage_seconds = self._last_stage
+            info["overrun"] = {"seconds": seconds - self.time_limit, "stage": stage, "stage_seconds": stage_seconds,
+                               "why": "a gradient batch runs to its end, and a process's first one includes the relaxed "
+                                      "model's trace and compile" if stage == GRADIENT else "one stage ran long"}
+        raise SearchFailed(f"{self.task.instance_path}: the search found no plan: {reason} "
+                           f"({counts[EXPAND]} states expanded in {seconds:.1f} s, {len(attempts)} attempts)", info)
+
+    def _reason(self, stopped: str, counts: dict) -> str:
+        if stopped == TIME:
+            return f"time limit of {self.time_limit:g} s reached"
+        if stopped == BUDGET:
+            return f"budget spent ({counts[EXPAND]} expansions)"
+        if stopped == STALLED:
+            return f"stalled ({self.stall} expansions without a better h)"
+        return "no state left to expand"
+
+    def _attempt(self, start: State, attempt: "Attempt", deadline: float, started: float) -> tuple[Node | None, str]:
+        """One GBFS from `start`: (the goal node or None, why it ended: GOAL, TIME, BUDGET, STALLED or EMPTY)."""
+        task, counts = self.task, self._counts
         root = Node(start, 0, float(self.heuristic(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
-        frontier = [(root.h, 0, 0, next(counter), EXPAND, root)]
+        frontier = [(root.h, 0, 0.0, next(counter), EXPAND, root)]
         # JaxPlan's gradient costs a second where a sampling costs milliseconds (minutes for its first
         # compile on a loaded machine): its requests wait in a queue of their own, served when the
         # cheap frontier runs dry.
         gradient_queue: list = []
         seen = {state_key(task, start): 0}
-        counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
-        generated = 0
-        best_h = root.h
-        last_stage = (EXPAND, 0.0)
-        last_report = started
-        stopped = "no state left to expand"
+        best_h, since_better = root.h, 0
+        last_report = time.perf_counter()
+        stall = self.stall if self.restarts else None
         while frontier or gradient_queue:
             if counts[EXPAND] >= self.max_expansions:
-                stopped = f"budget spent ({counts[EXPAND]} expansions)"
-                break
-            if time.perf_counter() - started > self.time_limit:
-                stopped = f"time limit of {self.time_limit:g} s reached"
-                break
+                return None, BUDGET
+            if time.perf_counter() > deadline:
+                return None, TIME
+            if stall is not None and since_better >= stall:
+                return None, STALLED
             use_gradient = bool(gradient_queue) and not frontier
             queue = gradient_queue if use_gradient else frontier
             stage = queue[0][4]
@@ -147,40 +235,38 @@ class Search:
             while queue and queue[0][4] == stage and len(batch) < self.expand_batch:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
+            since_better += len(batch) if stage == EXPAND else 0
             stage_started = time.perf_counter()
-            children = self._stage(stage, batch, started + self.time_limit)
-            last_stage = (stage, time.perf_counter() - stage_started)
+            children = self._stage(stage, batch, deadline)
+            if stage == EXPAND and attempt.diversified:
+                children += self._spread(batch, attempt.rng)
+                children.sort(key=lambda c: (-(c[1] > 0), c[0].g))
+            self._last_stage = (stage, time.perf_counter() - stage_started)
             for child, reward in children:
-                generated += 1
+                self._generated += 1
+                if attempt.bound is not None and child.g >= attempt.bound:
+                    continue
                 if reward > 0:
-                    return self._result(child, counts, generated, started)
+                    return child, GOAL
                 key = state_key(task, child.state)
                 if key in seen and seen[key] <= child.g:
                     continue
                 seen[key] = child.g
-                best_h = min(best_h, child.h)
-                heapq.heappush(frontier, (child.h, 0, child.g, next(counter), EXPAND, child))
+                if child.h < best_h:
+                    best_h, since_better = child.h, 0
+                heapq.heappush(frontier, (child.h, 0, attempt.tie(child), next(counter), EXPAND, child))
             for node in batch:
                 follow_up = self._follow_up(node)
                 if follow_up is not None:
-                    entry = (node.h, follow_up[0], node.g, next(counter), follow_up[1], node)
+                    entry = (node.h, follow_up[0], attempt.tie(node), next(counter), follow_up[1], node)
                     # Moves alone (a domain without booleans) have no cheaper source of direction than the gradient.
                     aside = follow_up[1] == GRADIENT and None not in node.pending
                     heapq.heappush(gradient_queue if aside else frontier, entry)
             if self.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
-                print(f"[jaxplan] search: {counts[EXPAND]} expanded, {generated} generated, best h {best_h:g}, "
-                      f"{last_report - started:.1f} s", file=sys.stderr)
-        seconds = time.perf_counter() - started
-        info = {"expanded": counts[EXPAND], "varied": counts[VARY], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
-                "generated": generated, "seconds": seconds, "stopped": stopped}
-        if seconds > self.time_limit + 1.0:
-            # A stage is not interrupted: say which one ran past the limit, and for how long it ran.
-            info["overrun"] = {"seconds": seconds - self.time_limit, "stage": last_stage[0], "stage_seconds": last_stage[1],
-                               "why": "a gradient batch runs to its end, and a process's first one includes the relaxed "
-                                      "model's trace and compile" if last_stage[0] == GRADIENT else "one stage ran long"}
-        raise SearchFailed(f"{task.instance_path}: the search found no plan: {stopped} "
-                           f"({counts[EXPAND]} states expanded in {seconds:.1f} s)", info)
+                print(f"[jaxplan] search: attempt {attempt.index}, {counts[EXPAND]} expanded, {self._generated} generated, "
+                      f"best h {best_h:g}, {last_report - started:.1f} s", file=sys.stderr)
+        return None, EMPTY
 
     def _follow_up(self, node: Node) -> tuple[int, str] | None:
         """What to try next from a node: (tier, stage), or None when all is spent."""
@@ -196,13 +282,14 @@ class Search:
             return self.retries + 2, GRADIENT
         return None
 
-    def _result(self, goal: Node, counts: dict, generated: int, started: float) -> SearchResult:
+    def _result(self, goal: Node, seconds: float, attempts: list[dict], first_plan: float) -> SearchResult:
         macros, node = [], goal
         while node.parent is not None:
             macros.insert(0, node.steps)
             node = node.parent
-        return SearchResult(macros, counts[EXPAND], generated, time.perf_counter() - started,
-                            counts[SAMPLE], counts[GRADIENT], counts[VARY])
+        counts = self._counts
+        return SearchResult(macros, counts[EXPAND], self._generated, seconds, counts[SAMPLE], counts[GRADIENT],
+                            counts[VARY], attempts, first_plan)
 
     def _stage(self, stage: str, nodes: list[Node], deadline: float) -> list[tuple[Node, float]]:
         """The children one stage finds for `nodes` (each with the reward of its step, goal-reaching first);
@@ -247,13 +334,49 @@ class Search:
                     steps = [Step(move=proposal.move, origin=proposal.source)]
                     steps += [Step(booleans=(boolean,))] if boolean is not None else []
                     found.append((node, steps, state_row(nxt, i), float(reward[i])))
+        return self._children(found)
+
+    def _children(self, found: list[tuple[Node, list[Step], State, float]]) -> list[tuple[Node, float]]:
+        """Nodes for (parent, steps, state, reward) found, with their h, goal-reaching first."""
         if not found:
             return []
-        h = self.heuristic(batch_states([f[2] for f in found], task.state_names, len(found)))
+        h = self.heuristic(batch_states([f[2] for f in found], self.task.state_names, len(found)))
         children = [(Node(state, node.g + len(steps), float(h[i]), node, tuple(steps)), reward)
                     for i, (node, steps, state, reward) in enumerate(found)]
         # A goal reached by fewer steps wins over one reached by more.
         return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g))
+
+    def _spread(self, nodes: list[Node], rng: np.random.Generator) -> list[tuple[Node, float]]:
+        """Children of a diversified attempt: up to `spread` random moves before each boolean that works alone and
+        freezes where a move leaves a fluent (`frozen_entries`), each landing that fluent elsewhere.
+
+        The moves are uniform in +-scale on every axis: a spread of places to do the boolean
+        at (put a can down), not the shortest move the proposer prefers. A boolean after
+        which the move left no trace (retracting resets the arm's depth) is not spread.
+        """
+        requests = [(node, b) for node in nodes for b in node.working]
+        dims, k = self.dynamics.dims, self.proposer.samples
+        if not requests or dims == 0 or self.spread == 0:
+            return []
+        _, alone, _ = self._macro_rows([(node.state, None, b) for node, b in requests])
+        frozen = frozen_entries(self.dynamics, batch_states([n.state for n, _ in requests], self.task.state_names,
+                                                            len(requests)), alone)
+        requests = [(r, request) for r, request in enumerate(requests) if frozen[r].any()]
+        if not requests:
+            return []
+        moves = rng.uniform(-self.task.scale, self.task.scale, (len(requests) * k, dims))
+        works, nxt, reward = self._macro_rows([(node.state, moves[i * k + j], b)
+                                               for i, (_, (node, b)) in enumerate(requests) for j in range(k)])
+        landed = real_entries(self.dynamics, nxt)
+        without = real_entries(self.dynamics, alone)
+        found = []
+        for i, (r, (node, boolean)) in enumerate(requests):
+            rows = np.arange(i * k, (i + 1) * k)
+            elsewhere = np.abs(landed[rows][:, frozen[r]] - without[r, frozen[r]]).max(axis=1) > SPREAD_GAP
+            for row in rng.permutation(rows[works[rows] & elsewhere])[:self.spread]:
+                steps = [Step(move=moves[row], origin="sampling"), Step(booleans=(boolean,))]
+                found.append((node, steps, state_row(nxt, int(row)), float(reward[row])))
+        return self._children(found)
 
     def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]]):
         """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards)."""
