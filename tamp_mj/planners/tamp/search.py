@@ -54,6 +54,7 @@ class Node:
     varied: bool = False
     attempts: int = 0
     refined: bool = False
+    displacement: float = 0.0
 
 
 class Attempt:
@@ -73,8 +74,9 @@ class Attempt:
         self.rng = np.random.default_rng((seed, index))
 
     def tie(self, node: Node) -> float:
-        """The tie-breaker among entries of equal h."""
-        return self.rng.random() if self.diversified else float(node.g)
+        """The tie-breaker among entries of equal h: fewer steps first; in a diversified attempt, the farthest spread
+        placement first, then at random."""
+        return -node.displacement + 1e-3 * self.rng.random() if self.diversified else float(node.g)
 
 
 @dataclass
@@ -336,12 +338,14 @@ class Search:
                     found.append((node, steps, state_row(nxt, i), float(reward[i])))
         return self._children(found)
 
-    def _children(self, found: list[tuple[Node, list[Step], State, float]]) -> list[tuple[Node, float]]:
+    def _children(self, found: list[tuple[Node, list[Step], State, float]],
+                  displacements: list[float] | None = None) -> list[tuple[Node, float]]:
         """Nodes for (parent, steps, state, reward) found, with their h, goal-reaching first."""
         if not found:
             return []
         h = self.heuristic(batch_states([f[2] for f in found], self.task.state_names, len(found)))
-        children = [(Node(state, node.g + len(steps), float(h[i]), node, tuple(steps)), reward)
+        displacements = displacements or [0.0] * len(found)
+        children = [(Node(state, node.g + len(steps), float(h[i]), node, tuple(steps), displacement=displacements[i]), reward)
                     for i, (node, steps, state, reward) in enumerate(found)]
         # A goal reached by fewer steps wins over one reached by more.
         return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g))
@@ -369,14 +373,22 @@ class Search:
                                                for i, (_, (node, b)) in enumerate(requests) for j in range(k)])
         landed = real_entries(self.dynamics, nxt)
         without = real_entries(self.dynamics, alone)
-        found = []
+        found, displacements = [], []
         for i, (r, (node, boolean)) in enumerate(requests):
             rows = np.arange(i * k, (i + 1) * k)
-            elsewhere = np.abs(landed[rows][:, frozen[r]] - without[r, frozen[r]]).max(axis=1) > SPREAD_GAP
-            for row in rng.permutation(rows[works[rows] & elsewhere])[:self.spread]:
+            displacement = np.linalg.norm(landed[rows][:, frozen[r]] - without[r, frozen[r]], axis=1)
+            candidates = rows[works[rows] & (displacement > SPREAD_GAP)]
+            if not len(candidates):
+                continue
+            # The farthest placement, and the rest at random.
+            farthest = candidates[np.argmax(displacement[candidates - i * k])]
+            others = rng.permutation(candidates[candidates != farthest])[:self.spread - 1]
+            for row in [farthest, *others]:
                 steps = [Step(move=moves[row], origin="sampling"), Step(booleans=(boolean,))]
                 found.append((node, steps, state_row(nxt, int(row)), float(reward[row])))
-        return self._children(found)
+                displacements.append(float(displacement[row - i * k]))
+        children = self._children(found, displacements)
+        return children
 
     def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]]):
         """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards)."""
