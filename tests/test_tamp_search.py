@@ -1,0 +1,120 @@
+"""The jaxplan search on crowded layouts: where the plain search stalls, a diversified restart plans them."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tamp_mj import load_problem
+from tamp_mj.generator import GeneratorSpec, generate_instance
+from tamp_mj.planners import get_planner
+from tamp_mj.planners.tamp.compiled import batch_states, cached, task_key
+from tamp_mj.planners.tamp.dynamics import Dynamics
+from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
+from tamp_mj.planners.tamp.plan import Step, after
+from tamp_mj.planners.tamp.planner import plan_task
+from tamp_mj.planners.tamp.task import Task
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# A generated 4 x 10 layout whose target shelf fills from the front when every can is put down where the arm
+# enters: the plain search stalls with the last can held and no way in (measured: seed 6 of the generator).
+CROWDED = (6, GeneratorSpec(n_shelves=4, n_cans=10))
+
+PLAN_AND_EXECUTE = textwrap.dedent("""
+    import json, sys
+    sys.modules["tamp_mj.planners.reference"] = None  # importing it now raises ImportError
+    from tamp_mj import load_problem
+    from tamp_mj.episode import ExecutorWorld, run_episode
+    from tamp_mj.planners import get_planner
+    problem = load_problem(sys.argv[1])
+    result = get_planner("jaxplan")(problem, None, 0, {"progress": False, "time_limit": 120})
+    world = ExecutorWorld.build(problem, arm="gantry")
+    episode = run_episode(world, lambda state, calls: result, horizon=problem.horizon)
+    print(json.dumps({"success": result.info["success"], "steps": len(result.actions),
+                      "attempts": result.info["search"]["attempts"], "executed": len(episode.steps),
+                      "goal": episode.goal_reached, "consistent": sum(step.consistent for step in episode.steps)}))
+""")
+
+
+def _task(problem) -> Task:
+    return Task.from_model(problem.model, problem.domain_path, problem.instance_path)
+
+
+def _dynamics(task: Task) -> Dynamics:
+    return cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
+
+
+def test_a_crowded_4x10_layout_stalls_the_plain_search_and_a_restart_plans_it_no_longer_than_the_reference_in_physics(tmp_path):
+    seed, spec = CROWDED
+    path = generate_instance(seed, tmp_path / "crowded.rddl", spec)
+    reference = get_planner("reference")(load_problem(path), None, 0, {})
+    done = subprocess.run([sys.executable, "-c", PLAN_AND_EXECUTE, str(path)], capture_output=True, text=True,
+                          timeout=600, cwd=ROOT, env={**__import__("os").environ, "MUJOCO_GL": "egl"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    run = json.loads(done.stdout.strip().splitlines()[-1])
+    assert run["attempts"][0]["stopped"] == "stalled" and run["attempts"][-1]["stopped"] == "goal", run["attempts"]
+    assert run["success"] and run["goal"], run
+    assert run["executed"] == run["steps"] == run["consistent"], run
+    assert run["steps"] <= len(reference.actions), (run["steps"], len(reference.actions))
+
+
+def test_without_restarts_the_search_is_one_plain_attempt_and_stalls_on_the_crowded_layout_within_its_budget(tmp_path):
+    from tamp_mj.errors import PlanningError
+
+    seed, spec = CROWDED
+    task = _task(load_problem(generate_instance(seed, tmp_path / "crowded.rddl", spec)))
+    with pytest.raises(PlanningError) as failure:
+        plan_task(task, None, 0, {"progress": False, "restarts": False, "max_expansions": 60})
+    search = failure.value.info["search"]
+    assert search["attempts"] == [{"stopped": "budget", "steps": None}]
+    assert search["stopped"] == "budget spent (60 expansions)"
+
+
+def test_an_easy_instance_is_solved_by_the_first_plain_attempt_and_the_anytime_window_keeps_the_shortest_plan():
+    task = _task(load_problem(1))
+    plain = plan_task(task, None, 0, {"progress": False})
+    assert plain.info["search"]["attempts"] == [{"stopped": "goal", "steps": plain.info["search"]["steps"]}]
+    anytime = plan_task(task, None, 0, {"progress": False, "improve": 2.0})
+    attempts = anytime.info["search"]["attempts"]
+    assert len(attempts) >= 2 and attempts[0] == plain.info["search"]["attempts"][0]
+    # Later attempts are bounded by the best plan: they find a shorter one or none.
+    assert all(a["steps"] is None or a["steps"] < attempts[0]["steps"] for a in attempts[1:])
+    assert anytime.info["success"] and anytime.info["search"]["steps"] == min(a["steps"] for a in attempts if a["steps"])
+
+
+def test_putting_a_can_down_freezes_its_position_and_retracting_the_arm_freezes_only_depths():
+    problem = load_problem(0)
+    task = _task(problem)
+    dynamics = _dynamics(task)
+    plan = get_planner("jaxplan")(problem, None, 0, {"progress": False})
+    names = [n for n in dynamics.real_states for _ in range(int(np.prod(np.shape(task.initial[n]))))]
+    state, frozen_by = {k: np.asarray(v) for k, v in task.initial.items()}, {}
+    for action in plan.actions:
+        step = _step(dynamics, action)
+        nxt = after(dynamics, state, step)
+        before, later = (batch_states([s], task.state_names, 1) for s in (state, nxt))
+        for boolean in step.booleans:
+            frozen_by[boolean.name] = {names[i] for i in np.flatnonzero(frozen_entries(dynamics, before, later)[0])}
+        state = nxt
+    # A move carries a held can; once put down, no move does.
+    assert frozen_by["put-down"] == {"x_position_c", "y_position_c"}
+    # Off the shelf, the arm's depth no longer moves (retracting sets it, whatever a move did before).
+    assert frozen_by["retract-off-shelf"] <= {"y_position_a", "y_position_c"} and "y_position_a" in frozen_by["retract-off-shelf"]
+    assert frozen_by["extend-to-shelf"] == set()
+    assert real_entries(dynamics, batch_states([state], task.state_names, 1)).shape == (1, len(names))
+
+
+def _step(dynamics: Dynamics, action) -> Step:
+    """A grounded action of the plan as the planner's Step."""
+    task = dynamics.task
+    lifted = task.lifted(action)
+    booleans = tuple(b for b in task.booleans if bool(np.asarray(lifted[b.name])[b.index]))
+    move = dynamics.flatten({n: lifted[n] for n, _ in dynamics.layout})
+    return Step(move if np.any(move) else None, booleans)
