@@ -18,7 +18,10 @@ from tamp_mj.planners.tamp.compiled import batch_states, cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
 from tamp_mj.planners.tamp.plan import Step, after
+from tamp_mj.planners.tamp.can_storage_heuristic import CanStorageTransfers
 from tamp_mj.planners.tamp.planner import plan_task
+from tamp_mj.planners.tamp.reward_distance import RewardDistance
+from tamp_mj.planners.tamp.search import Attempt, Node
 from tamp_mj.planners.tamp.task import Task
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -51,7 +54,7 @@ def _dynamics(task: Task) -> Dynamics:
     return cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
 
 
-def test_a_crowded_4x10_layout_stalls_the_plain_search_and_a_restart_plans_it_no_longer_than_the_reference_in_physics(tmp_path):
+def test_a_crowded_4x10_layout_is_planned_no_longer_than_the_reference_and_executed_in_physics(tmp_path):
     seed, spec = CROWDED
     path = generate_instance(seed, tmp_path / "crowded.rddl", spec)
     reference = get_planner("reference")(load_problem(path), None, 0, {})
@@ -59,25 +62,58 @@ def test_a_crowded_4x10_layout_stalls_the_plain_search_and_a_restart_plans_it_no
                           timeout=600, cwd=ROOT, env={**__import__("os").environ, "MUJOCO_GL": "egl"})
     assert done.returncode == 0, done.stderr[-3000:]
     run = json.loads(done.stdout.strip().splitlines()[-1])
-    assert run["attempts"][0]["stopped"] == "stalled" and run["attempts"][-1]["stopped"] == "goal", run["attempts"]
+    assert run["attempts"][-1]["stopped"] == "goal", run["attempts"]
     assert run["success"] and run["goal"], run
     assert run["executed"] == run["steps"] == run["consistent"], run
     assert run["steps"] <= len(reference.actions), (run["steps"], len(reference.actions))
 
 
-def test_without_restarts_the_search_is_one_plain_attempt_and_stalls_on_the_crowded_layout_within_its_budget(tmp_path):
+def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_and_stalls_on_the_crowded_layout(tmp_path):
     from tamp_mj.errors import PlanningError
 
     seed, spec = CROWDED
     task = _task(load_problem(generate_instance(seed, tmp_path / "crowded.rddl", spec)))
     with pytest.raises(PlanningError) as failure:
-        plan_task(task, None, 0, {"progress": False, "restarts": False, "max_expansions": 60})
+        plan_task(task, None, 0, {"progress": False, "restarts": False, "spread_first": False, "max_expansions": 60})
     search = failure.value.info["search"]
     assert search["attempts"] == [{"stopped": "budget", "steps": None}]
     assert search["stopped"] == "budget spent (60 expansions)"
 
 
-def test_an_easy_instance_is_solved_by_the_first_plain_attempt_and_the_anytime_window_keeps_the_shortest_plan():
+def test_attempts_spread_first_then_plain_then_at_random_and_from_the_fourth_on_commit_to_the_next_cheapest_alternative():
+    order = [2, 0, 1]
+    attempts = [Attempt(i, 0, None, True, order) for i in range(7)]
+    assert [a.spreads for a in attempts] == [True, False, True, True, True, True, True]
+    assert [a.randomised for a in attempts] == [False, False, True, True, True, True, True]
+    assert [a.commit for a in attempts] == [None, None, None, 0, 1, 2, 0]
+    plain_first = [Attempt(i, 0, None, False, None) for i in range(3)]
+    assert [(a.spreads, a.randomised, a.commit) for a in plain_first] == [(False, False, None), (True, True, None),
+                                                                        (True, True, None)]
+    node = Node({}, 5, 1.0, None, (), displacement=2.0)
+    # The farthest placement first, then fewer steps (deterministic) or at random.
+    assert attempts[0].tie(node) == (-2.0, 5.0) and attempts[1].tie(node) == (0.0, 5.0)
+    assert attempts[2].tie(node)[0] == -2.0 and 0.0 <= attempts[2].tie(node)[1] < 1.0
+
+
+def test_both_heuristics_give_one_alternative_per_shelf_whose_least_is_h():
+    problem = load_problem(1)  # s1: c0 c3; s2: c1 c2 c4
+    task = _task(problem)
+    states = batch_states([task.initial], task.state_names, 1)
+    distance, transfers = RewardDistance(task), CanStorageTransfers(task)
+    assert distance.alternatives(states).tolist() == [[3.0, 2.0]]  # cans not on s1, not on s2
+    assert transfers.alternatives(states).shape == (1, 2)
+    assert transfers.alternatives(states).min(axis=1) == transfers(states)
+    assert transfers.alternatives(states)[0, 1] < transfers.alternatives(states)[0, 0]
+
+
+def test_the_reward_distance_has_no_alternatives_where_the_goal_is_no_exists():
+    from tamp_mj.rddl_files import TEST_DOMAIN, TEST_INSTANCE
+
+    task = Task.load(TEST_DOMAIN, TEST_INSTANCE)  # the goal: a corner reached
+    assert RewardDistance(task).alternatives(batch_states([task.initial], task.state_names, 1)) is None
+
+
+def test_an_easy_instance_is_solved_by_the_first_attempt_and_the_anytime_window_keeps_the_shortest_plan():
     task = _task(load_problem(1))
     plain = plan_task(task, None, 0, {"progress": False})
     assert plain.info["search"]["attempts"] == [{"stopped": "goal", "steps": plain.info["search"]["steps"]}]

@@ -5,7 +5,8 @@ when the model has them and `domain_heuristic` is on, and the generic RewardDist
 otherwise. For each candidate target shelf it counts the steps to deliver a held can
 (retract, change shelf, extend, put down, as needed) and, per can still elsewhere, a
 full transfer; the first transfer is cheaper when the arm is already at that can's
-shelf. The smallest count over target shelves is h.
+shelf. The smallest count over target shelves is h; `alternatives` gives every shelf's count,
+for a search attempt that commits to one target.
 """
 
 from __future__ import annotations
@@ -35,12 +36,17 @@ class CanStorageTransfers:
         return all(name in task.state_names for name in FLUENTS) and "MIN_Y" in task.non_fluents
 
     def __call__(self, states) -> np.ndarray:
+        """The steps to the cheapest target shelf, per state."""
+        return self.alternatives(states).min(axis=1)
+
+    def alternatives(self, states) -> np.ndarray:
+        """The steps to gather every can on each shelf: (batch, shelves)."""
         on = np.asarray(states["on-shelf"], dtype=bool)            # (batch, cans, shelves)
         held = np.asarray(states["holding"], dtype=bool)            # (batch, cans)
         working = np.asarray(states["working-shelf"], dtype=bool)   # (batch, shelves)
         on_a_shelf = np.asarray(states["y_position_a"], dtype=float) >= self.front
         holding = held.any(axis=1)
-        best = None
+        costs = []
         for target in range(on.shape[2]):
             at_target = working[:, target]
             deliver = np.where(at_target & on_a_shelf, 1, np.where(at_target, 2, on_a_shelf + 3))
@@ -52,5 +58,5 @@ class CanStorageTransfers:
             first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
             first = np.where(holding, TRANSFER, first)
             cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
-            best = cost if best is None else np.minimum(best, cost)
-        return best
+            costs.append(cost)
+        return np.stack(costs, axis=1)

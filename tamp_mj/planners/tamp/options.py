@@ -38,6 +38,9 @@ class TampOptions:
     restarts: bool = _option(True, boolean(
         "where the search stalls, restart it from the start diversified: ties broken at random, random moves spread"))
     stall: int = _option(30, integer("expansions without a better h after which an attempt counts as stalled", 1, 10**7))
+    spread_first: bool = _option(True, boolean(
+        "the first attempt already spreads (farthest placement first, then fewer steps), the second is plain; off: the "
+        "first is plain"))
     spread: int = _option(3, integer("random working moves a diversified attempt tries before each boolean that works alone", 0, 64))
     improve: float = _option(0.0, real(
         "anytime: once a plan is found, go on with bounded attempts for this many times the time to it (0: stop)", 0.0, 1e3))

@@ -70,7 +70,8 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
     try:
         search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
                         opts.move_successors, opts.expand_batch, opts.progress, opts.retries,
-                        opts.variants, opts.restarts, opts.stall, opts.improve, opts.spread, seed).run(start)
+                        opts.variants, opts.restarts, opts.stall, opts.improve, opts.spread, seed,
+                        opts.spread_first).run(start)
     except SearchFailed as failure:
         failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}

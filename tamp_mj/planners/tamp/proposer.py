@@ -125,6 +125,11 @@ class MoveProposer:
             results.append(chosen)
         return results
 
+    def snapped_samples(self, requests: list[tuple[State, BooleanAction | None]],
+                        starts: list[np.ndarray]) -> list[np.ndarray]:
+        """Per request, the snapped variants of its first samples that the exact model accepts (see `_snapped_samples`)."""
+        return self._snapped_samples(requests, starts)
+
     def _snapped_samples(self, requests, starts) -> list[np.ndarray]:
         """Per request, the snapped variants of its first SNAPPED samples that the exact model accepts (shortest first)."""
         if not requests or self.snap_radius <= 0.0:
@@ -169,6 +174,10 @@ class MoveProposer:
             for index, found in zip(chosen, self._propose([requests[i] for i in chosen], [starts[i] for i in chosen])):
                 results[index] = found
         return results
+
+    def cold_samples(self, requests: list[tuple[State, BooleanAction | None]]) -> list[np.ndarray]:
+        """`samples` cold moves per request, drawn as the `sampling` option says (see `_samples`)."""
+        return self._samples(requests)
 
     def _samples(self, requests) -> list[np.ndarray]:
         """The starting moves of every request: `samples` per request, cold (no move known to work).

@@ -30,13 +30,35 @@ class RewardDistance:
         self.task = task
         self._current = {nxt: cur for cur, nxt in task.model.next_state.items()}
         self._distance = self._goal(task.model.reward)
+        self._alternatives = self._choices(task.model.reward)
 
     def __call__(self, states: Values) -> np.ndarray:
         """The distance of every state of the batch (states[name] has the batch first)."""
         batch = len(next(iter(states.values())))
         return np.broadcast_to(self._distance(states, {}), (batch,)).astype(float)
 
+    def alternatives(self, states: Values) -> np.ndarray | None:
+        """The distance to each alternative of a goal `exists_{?x} [G(?x)]`, one per object: (batch, objects);
+        None for a goal of another form."""
+        if self._alternatives is None:
+            return None
+        batch = len(next(iter(states.values())))
+        return np.stack([np.broadcast_to(d(states, {}), (batch,)).astype(float) for d in self._alternatives], axis=1)
+
     # ---- the reward's goal ---------------------------------------------------
+
+    def _choices(self, reward) -> list[Callable[[Values, Binding], np.ndarray]] | None:
+        """Per binding of the goal's outermost `exists`, its body's distance; None if the goal has no such `exists`."""
+        kind, op = reward.etype
+        if not (kind == "control" and op == "if" and _constant(reward.args[1]) is not None
+                and _constant(reward.args[2]) is not None and _constant(reward.args[1]) > _constant(reward.args[2])):
+            return None
+        condition = reward.args[0]
+        if condition.etype != ("aggregation", "exists"):
+            return None
+        *variables, body = condition.args
+        part = self._d(body)
+        return [lambda v, b, extra=extra: part(v, {**b, **extra}) for extra in self._bindings(variables)]
 
     def _goal(self, expr) -> Callable[[Values, Binding], np.ndarray]:
         kind, op = expr.etype

@@ -30,6 +30,7 @@ GOAL, TIME, BUDGET, STALLED, EMPTY = "goal", "time", "budget", "stalled", "empty
 # A spread move must land a frozen fluent at least this far (RDDL units) from where the boolean alone leaves it.
 SPREAD_GAP = 1e-6
 
+
 # Reals are rounded to this many decimals in a state's duplicate-detection key.
 KEY_DECIMALS = 6
 
@@ -58,25 +59,36 @@ class Node:
 
 
 class Attempt:
-    """One GBFS from the start: attempt 0 plain (ties broken by fewer steps), later ones diversified.
+    """One GBFS from the start: spreading or plain, its ties broken deterministically or at random, committed to one
+    alternative of the goal or not.
 
-    A diversified attempt breaks ties at random and also generates, beside each boolean
-    that works without a move, a few random moves before it (`Search.spread`): where a
-    plain attempt puts a can down where the arm happens to be, a diversified one also
-    tries it elsewhere, ranked alike. `bound` is the best plan's length so far: no
-    state as far from the start is kept.
+    A spreading attempt also generates, beside each boolean that works without a move, a
+    few moves before it (`Search._spread`): where a plain attempt puts a can down where
+    the arm happens to be, a spreading one also tries it elsewhere, ranked alike, the
+    farthest placement first. With `spread_first`, attempt 0 spreads with ties then broken
+    by fewer steps, attempt 1 is plain, and later ones spread with random ties; without
+    it, attempt 0 is plain and every later one spreads at random. From attempt 3 on, every
+    other attempt commits to one alternative of the goal (`commit`, an index into the
+    heuristic's `alternatives`: a target shelf), the next cheapest at the start each time:
+    where the cheapest alternative needs what h does not count (cans moved out of the
+    way), another one may not. `bound` is the best plan's length so far: no state as far
+    from the start is kept.
     """
 
-    def __init__(self, index: int, seed: int, bound: int | None) -> None:
+    def __init__(self, index: int, seed: int, bound: int | None, spread_first: bool = True,
+                 order: list[int] | None = None) -> None:
         self.index = index
         self.bound = bound
-        self.diversified = index > 0
+        self.spreads = index != 1 if spread_first else index > 0
+        self.randomised = index >= (2 if spread_first else 1)
+        self.commit = order[(index - 2) % len(order)] if order and index >= 3 else None
         self.rng = np.random.default_rng((seed, index))
 
-    def tie(self, node: Node) -> float:
-        """The tie-breaker among entries of equal h: fewer steps first; in a diversified attempt, the farthest spread
-        placement first, then at random."""
-        return -node.displacement + 1e-3 * self.rng.random() if self.diversified else float(node.g)
+    def tie(self, node: Node) -> tuple[float, float]:
+        """The tie-breaker among entries of equal h: the farthest spread placement first (spreading attempts), then
+        fewer steps, or at random in a randomised attempt."""
+        first = -node.displacement if self.spreads else 0.0
+        return first, self.rng.random() if self.randomised else float(node.g)
 
 
 @dataclass
@@ -134,7 +146,7 @@ class Search:
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
                  max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
                  progress: bool, retries: int = 3, variants: bool = True, restarts: bool = True, stall: int = 30,
-                 improve: float = 0.0, spread: int = 3, seed: int = 0) -> None:
+                 improve: float = 0.0, spread: int = 3, seed: int = 0, spread_first: bool = True) -> None:
         self.task = task
         self.dynamics = dynamics
         self.heuristic = heuristic
@@ -152,15 +164,16 @@ class Search:
         self.improve = improve
         self.spread = spread
         self.seed = seed
+        self.spread_first = spread_first
 
     def run(self, start: State) -> SearchResult:
         """Searches from `start` in attempts until the budget runs out or the plan stops improving; SearchFailed (a
         PlanningError) when no attempt found one.
 
-        Attempt 0 is the plain GBFS. Where it stalls (`stall` expansions without a better h)
-        and restarts are on, the search restarts from `start` with a diversified attempt
-        (`Attempt`). Once a plan is found, attempts go on while the anytime window lasts
-        (`improve` times the time to the first plan), bounded by the best plan's length.
+        Where an attempt stalls (`stall` expansions without a better h) and restarts are on,
+        the search restarts from `start` with the next kind of attempt (`Attempt`). Once a
+        plan is found, attempts go on while the anytime window lasts (`improve` times the
+        time to the first plan), bounded by the best plan's length.
         """
         started = time.perf_counter()
         deadline = started + self.time_limit
@@ -170,10 +183,12 @@ class Search:
         best: Node | None = None
         first_plan = None
         attempts: list[dict] = []
+        order = self._alternatives(start)
         while True:
-            attempt = Attempt(len(attempts), self.seed, best.g if best is not None else None)
+            attempt = Attempt(len(attempts), self.seed, best.g if best is not None else None, self.spread_first, order)
             goal, stopped = self._attempt(start, attempt, deadline, started)
-            attempts.append({"stopped": stopped, "steps": goal.g if goal is not None else None})
+            attempts.append({"stopped": stopped, "steps": goal.g if goal is not None else None}
+                            | ({"committed": attempt.commit} if attempt.commit is not None else {}))
             if goal is not None and (best is None or goal.g < best.g):
                 best = goal
                 first_plan = first_plan if first_plan is not None else time.perf_counter() - started
@@ -200,6 +215,20 @@ class Search:
         raise SearchFailed(f"{self.task.instance_path}: the search found no plan: {reason} "
                            f"({counts[EXPAND]} states expanded in {seconds:.1f} s, {len(attempts)} attempts)", info)
 
+    def _alternatives(self, start: State) -> list[int] | None:
+        """The heuristic's alternatives of the goal, cheapest at `start` first; None where it has none."""
+        alternatives = getattr(self.heuristic, "alternatives", None)
+        values = alternatives(batch_states([start], self.task.state_names, 1)) if alternatives else None
+        if values is None or values.shape[1] < 2:
+            return None
+        return [int(i) for i in np.argsort(values[0], kind="stable")]
+
+    def _h(self, states: dict) -> np.ndarray:
+        """h of the current attempt: the heuristic, or its committed alternative."""
+        if self._commit is None:
+            return self.heuristic(states)
+        return self.heuristic.alternatives(states)[:, self._commit]
+
     def _reason(self, stopped: str, counts: dict) -> str:
         if stopped == TIME:
             return f"time limit of {self.time_limit:g} s reached"
@@ -212,9 +241,10 @@ class Search:
     def _attempt(self, start: State, attempt: "Attempt", deadline: float, started: float) -> tuple[Node | None, str]:
         """One GBFS from `start`: (the goal node or None, why it ended: GOAL, TIME, BUDGET, STALLED or EMPTY)."""
         task, counts = self.task, self._counts
-        root = Node(start, 0, float(self.heuristic(batch_states([start], task.state_names, 1))[0]), None, ())
+        self._commit = attempt.commit
+        root = Node(start, 0, float(self._h(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
-        frontier = [(root.h, 0, 0.0, next(counter), EXPAND, root)]
+        frontier = [(root.h, 0, (0.0, 0.0), next(counter), EXPAND, root)]
         # JaxPlan's gradient costs a second where a sampling costs milliseconds (minutes for its first
         # compile on a loaded machine): its requests wait in a queue of their own, served when the
         # cheap frontier runs dry.
@@ -240,7 +270,7 @@ class Search:
             since_better += len(batch) if stage == EXPAND else 0
             stage_started = time.perf_counter()
             children = self._stage(stage, batch, deadline)
-            if stage == EXPAND and attempt.diversified:
+            if stage == EXPAND and attempt.spreads:
                 children += self._spread(batch, attempt.rng)
                 children.sort(key=lambda c: (-(c[1] > 0), c[0].g))
             self._last_stage = (stage, time.perf_counter() - stage_started)
@@ -343,7 +373,7 @@ class Search:
         """Nodes for (parent, steps, state, reward) found, with their h, goal-reaching first."""
         if not found:
             return []
-        h = self.heuristic(batch_states([f[2] for f in found], self.task.state_names, len(found)))
+        h = self._h(batch_states([f[2] for f in found], self.task.state_names, len(found)))
         displacements = displacements or [0.0] * len(found)
         children = [(Node(state, node.g + len(steps), float(h[i]), node, tuple(steps), displacement=displacements[i]), reward)
                     for i, (node, steps, state, reward) in enumerate(found)]
@@ -351,7 +381,7 @@ class Search:
         return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g))
 
     def _spread(self, nodes: list[Node], rng: np.random.Generator) -> list[tuple[Node, float]]:
-        """Children of a diversified attempt: up to `spread` random moves before each boolean that works alone and
+        """Children of a spreading attempt: up to `spread` random moves before each boolean that works alone and
         freezes where a move leaves a fluent (`frozen_entries`), each landing that fluent elsewhere.
 
         The moves are uniform in +-scale on every axis: a spread of places to do the boolean
@@ -359,7 +389,7 @@ class Search:
         which the move left no trace (retracting resets the arm's depth) is not spread.
         """
         requests = [(node, b) for node in nodes for b in node.working]
-        dims, k = self.dynamics.dims, self.proposer.samples
+        dims = self.dynamics.dims
         if not requests or dims == 0 or self.spread == 0:
             return []
         _, alone, _ = self._macro_rows([(node.state, None, b) for node, b in requests])
@@ -368,25 +398,32 @@ class Search:
         requests = [(r, request) for r, request in enumerate(requests) if frozen[r].any()]
         if not requests:
             return []
-        moves = rng.uniform(-self.task.scale, self.task.scale, (len(requests) * k, dims))
-        works, nxt, reward = self._macro_rows([(node.state, moves[i * k + j], b)
-                                               for i, (_, (node, b)) in enumerate(requests) for j in range(k)])
+        asked = [(node.state, b) for _, (node, b) in requests]
+        drawn = self.proposer.cold_samples(asked)
+        # Snapped variants land a fluent exactly on a landmark (edge to edge with another can).
+        snapped = self.proposer.snapped_samples(asked, drawn)
+        counts = [len(d) + len(s) for d, s in zip(drawn, snapped)]
+        bounds = np.concatenate([[0], np.cumsum(counts)])
+        moves = np.concatenate([m for d, s in zip(drawn, snapped) for m in (d, s)])
+        origins = [o for d, s in zip(drawn, snapped) for o in ["sampling"] * len(d) + ["snapping"] * len(s)]
+        works, nxt, reward = self._macro_rows([(node.state, moves[row], b) for i, (_, (node, b)) in enumerate(requests)
+                                               for row in range(bounds[i], bounds[i + 1])])
         landed = real_entries(self.dynamics, nxt)
         without = real_entries(self.dynamics, alone)
         found, displacements = [], []
         for i, (r, (node, boolean)) in enumerate(requests):
-            rows = np.arange(i * k, (i + 1) * k)
+            rows = np.arange(bounds[i], bounds[i + 1])
             displacement = np.linalg.norm(landed[rows][:, frozen[r]] - without[r, frozen[r]], axis=1)
             candidates = rows[works[rows] & (displacement > SPREAD_GAP)]
             if not len(candidates):
                 continue
             # The farthest placement, and the rest at random.
-            farthest = candidates[np.argmax(displacement[candidates - i * k])]
+            farthest = candidates[np.argmax(displacement[candidates - bounds[i]])]
             others = rng.permutation(candidates[candidates != farthest])[:self.spread - 1]
             for row in [farthest, *others]:
-                steps = [Step(move=moves[row], origin="sampling"), Step(booleans=(boolean,))]
+                steps = [Step(move=moves[row], origin=origins[row]), Step(booleans=(boolean,))]
                 found.append((node, steps, state_row(nxt, int(row)), float(reward[row])))
-                displacements.append(float(displacement[row - i * k]))
+                displacements.append(float(displacement[row - bounds[i]]))
         children = self._children(found, displacements)
         return children
 
