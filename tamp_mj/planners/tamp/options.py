@@ -26,6 +26,8 @@ class TampOptions:
     weight: float = _option(1.0, real("sigmoid weight of the relaxed model at the first gradient iteration", 1e-3, 1e3))
     final_weight: float = _option(10.0, real("sigmoid weight at the last iteration (annealed geometrically)", 1e-3, 1e3))
     snap: bool = _option(True, boolean("snap a final move onto landmark values when no iterate works"))
+    expand_snaps: bool = _option(False, boolean(
+        "snap a state's failed samples at its first expansion (off: at its first resample, if the search comes back)"))
     snap_radius: float = _option(0.05, real("how far a snap may move a fluent, as a fraction of the scale", 0.0, 1.0))
     screen: bool = _option(True, boolean("skip requests whose relaxed objective is exactly 0 at every sample"))
     domain_heuristic: bool = _option(True, boolean("use the can_storage heuristic when the model has its fluents"))

@@ -71,7 +71,7 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
                         opts.move_successors, opts.expand_batch, opts.progress, opts.retries,
                         opts.variants, opts.restarts, opts.stall, opts.improve, opts.spread, seed,
-                        opts.spread_first).run(start)
+                        opts.spread_first, opts.expand_snaps).run(start)
     except SearchFailed as failure:
         failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}

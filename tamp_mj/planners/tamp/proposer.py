@@ -87,7 +87,8 @@ class MoveProposer:
             results[i] = found
         return results
 
-    def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False) -> list[list[Proposal]]:
+    def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False,
+               snap_failed: bool = True) -> list[list[Proposal]]:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
@@ -107,7 +108,8 @@ class MoveProposer:
             self.stats.requests += len(requests)
             self.stats.sampled += len(requests)
         results: list[list[Proposal]] = []
-        need_snap = [i for i, (_, b) in enumerate(requests) if variants or b is None or not works[i].any()]
+        need_snap = [i for i, (_, b) in enumerate(requests)
+                     if variants or b is None or (snap_failed and not works[i].any())]
         snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
             ok = starts[i][works[i]]

@@ -146,7 +146,8 @@ class Search:
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
                  max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
                  progress: bool, retries: int = 3, variants: bool = True, restarts: bool = True, stall: int = 30,
-                 improve: float = 0.0, spread: int = 3, seed: int = 0, spread_first: bool = True) -> None:
+                 improve: float = 0.0, spread: int = 3, seed: int = 0, spread_first: bool = True,
+                 expand_snaps: bool = False) -> None:
         self.task = task
         self.dynamics = dynamics
         self.heuristic = heuristic
@@ -165,6 +166,7 @@ class Search:
         self.spread = spread
         self.seed = seed
         self.spread_first = spread_first
+        self.expand_snaps = expand_snaps
 
     def run(self, start: State) -> SearchResult:
         """Searches from `start` in attempts until the budget runs out or the plan stops improving; SearchFailed (a
@@ -350,7 +352,10 @@ class Search:
         elif stage == GRADIENT:
             proposals = self.proposer.refine([(node.state, b) for node, b in requests], deadline)
         else:
-            proposals = self.proposer.sample([(node.state, b) for node, b in requests])
+            # A state's first expansion leaves snapping to its first resample (if the search comes back):
+            # most failed requests are booleans no move enables, and snapping them costs more than sampling.
+            proposals = self.proposer.sample([(node.state, b) for node, b in requests],
+                                             snap_failed=stage != EXPAND or self.expand_snaps)
         for node in nodes if stage != VARY else ():
             node.pending = [b for b in node.pending if b is None and stage == SAMPLE]
         for (node, b), moves in zip(requests, proposals) if stage != VARY else ():
@@ -381,12 +386,14 @@ class Search:
         return sorted(children, key=lambda c: (-(c[1] > 0), c[0].g))
 
     def _spread(self, nodes: list[Node], rng: np.random.Generator) -> list[tuple[Node, float]]:
-        """Children of a spreading attempt: up to `spread` random moves before each boolean that works alone and
-        freezes where a move leaves a fluent (`frozen_entries`), each landing that fluent elsewhere.
+        """Children of a spreading attempt: up to `spread` moves before each boolean that works alone and freezes
+        where a move leaves a fluent (`frozen_entries`), each landing that fluent elsewhere.
 
-        The moves are uniform in +-scale on every axis: a spread of places to do the boolean
-        at (put a can down), not the shortest move the proposer prefers. A boolean after
-        which the move left no trace (retracting resets the arm's depth) is not spread.
+        The moves are the proposer's cold samples (aimed uniformly over the instance's range)
+        and their snapped variants: a spread of places to do the boolean at (put a can down,
+        edge to edge with another where snapped), not the shortest move the proposer prefers.
+        The farthest placement is kept, and the rest at random. A boolean after which the
+        move left no trace (retracting resets the arm's depth) is not spread.
         """
         requests = [(node, b) for node in nodes for b in node.working]
         dims = self.dynamics.dims
