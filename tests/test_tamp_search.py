@@ -80,19 +80,19 @@ def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_and_stall
     assert search["stopped"] == "budget spent (60 expansions)"
 
 
-def test_attempts_spread_first_then_plain_then_at_random_and_from_the_fourth_on_commit_to_the_next_cheapest_alternative():
+def test_attempts_spread_then_break_ties_at_random_and_every_other_one_commits_to_the_next_cheapest_alternative():
     order = [2, 0, 1]
     attempts = [Attempt(i, 0, None, True, order) for i in range(7)]
-    assert [a.spreads for a in attempts] == [True, False, True, True, True, True, True]
-    assert [a.randomised for a in attempts] == [False, False, True, True, True, True, True]
-    assert [a.commit for a in attempts] == [None, None, None, 0, 1, 2, 0]
+    assert all(a.spreads for a in attempts)
+    assert [a.randomised for a in attempts] == [False] + [True] * 6
+    assert [a.commit for a in attempts] == [None, None, 0, None, 1, None, 2]
     plain_first = [Attempt(i, 0, None, False, None) for i in range(3)]
     assert [(a.spreads, a.randomised, a.commit) for a in plain_first] == [(False, False, None), (True, True, None),
                                                                         (True, True, None)]
     node = Node({}, 5, 1.0, None, (), displacement=2.0)
-    # The farthest placement first, then fewer steps (deterministic) or at random.
-    assert attempts[0].tie(node) == (-2.0, 5.0) and attempts[1].tie(node) == (0.0, 5.0)
-    assert attempts[2].tie(node)[0] == -2.0 and 0.0 <= attempts[2].tie(node)[1] < 1.0
+    # The farthest placement first, then fewer steps (deterministic) or at random; a plain attempt: fewer steps.
+    assert attempts[0].tie(node) == (-2.0, 5.0) and plain_first[0].tie(node) == (0.0, 5.0)
+    assert attempts[1].tie(node)[0] == -2.0 and 0.0 <= attempts[1].tie(node)[1] < 1.0
 
 
 def test_both_heuristics_give_one_alternative_per_shelf_whose_least_is_h():

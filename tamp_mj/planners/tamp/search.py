@@ -65,23 +65,22 @@ class Attempt:
     A spreading attempt also generates, beside each boolean that works without a move, a
     few moves before it (`Search._spread`): where a plain attempt puts a can down where
     the arm happens to be, a spreading one also tries it elsewhere, ranked alike, the
-    farthest placement first. With `spread_first`, attempt 0 spreads with ties then broken
-    by fewer steps, attempt 1 is plain, and later ones spread with random ties; without
-    it, attempt 0 is plain and every later one spreads at random. From attempt 3 on, every
-    other attempt commits to one alternative of the goal (`commit`, an index into the
-    heuristic's `alternatives`: a target shelf), the next cheapest at the start each time:
-    where the cheapest alternative needs what h does not count (cans moved out of the
-    way), another one may not. `bound` is the best plan's length so far: no state as far
-    from the start is kept.
+    farthest placement first. With `spread_first`, every attempt spreads: attempt 0 breaks
+    the remaining ties by fewer steps, later ones at random; without it, attempt 0 is plain
+    and every later one spreads at random. Attempts 2, 4, 6, ... commit to one alternative
+    of the goal each (`commit`, an index into the heuristic's `alternatives`: a target
+    shelf), the second cheapest at the start first: where the cheapest alternative needs
+    what h does not count (cans moved out of the way), another one may not. `bound` is the
+    best plan's length so far: no state as far from the start is kept.
     """
 
     def __init__(self, index: int, seed: int, bound: int | None, spread_first: bool = True,
                  order: list[int] | None = None) -> None:
         self.index = index
         self.bound = bound
-        self.spreads = index != 1 if spread_first else index > 0
-        self.randomised = index >= (2 if spread_first else 1)
-        self.commit = order[(index - 2) % len(order)] if order and index >= 3 else None
+        self.spreads = spread_first or index > 0
+        self.randomised = index >= 1
+        self.commit = order[(index // 2) % len(order)] if order and index >= 2 and index % 2 == 0 else None
         self.rng = np.random.default_rng((seed, index))
 
     def tie(self, node: Node) -> tuple[float, float]:
