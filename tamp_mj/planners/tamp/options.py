@@ -26,6 +26,8 @@ class TampOptions:
     weight: float = _option(1.0, real("sigmoid weight of the relaxed model at the first gradient iteration", 1e-3, 1e3))
     final_weight: float = _option(10.0, real("sigmoid weight at the last iteration (annealed geometrically)", 1e-3, 1e3))
     snap: bool = _option(True, boolean("snap a final move onto landmark values when no iterate works"))
+    expand_snaps: bool = _option(False, boolean(
+        "snap a state's failed samples at its first expansion (off: at its first resample, if the search comes back)"))
     snap_radius: float = _option(0.05, real("how far a snap may move a fluent, as a fraction of the scale", 0.0, 1.0))
     screen: bool = _option(True, boolean("skip requests whose relaxed objective is exactly 0 at every sample"))
     domain_heuristic: bool = _option(True, boolean("use the can_storage heuristic when the model has its fluents"))
@@ -35,6 +37,14 @@ class TampOptions:
     retries: int = _option(3, integer("times a state whose move requests found nothing is tried again, with fresh samples", 0, 100))
     variants: bool = _option(True, boolean(
         "once the search comes back to a state, also try moves before the booleans that work without one"))
+    restarts: bool = _option(True, boolean(
+        "where the search stalls, restart it from the start: ties broken at random, every other attempt committed to a goal alternative"))
+    stall: int = _option(30, integer("expansions without a better h after which an attempt counts as stalled", 1, 10**7))
+    spread_first: bool = _option(True, boolean(
+        "the first attempt already spreads placements (farthest first, then fewer steps); off: the first is plain"))
+    spread: int = _option(3, integer("working moves a spreading attempt tries before each boolean that works alone", 0, 64))
+    improve: float = _option(0.0, real(
+        "anytime: once a plan is found, go on with bounded attempts for this many times the time to it (0: stop)", 0.0, 1e3))
     move_successors: bool = _option(False, boolean("also try moves alone as successors (always on without booleans)"))
     move_candidates: int = _option(3, integer("successors kept from one move-alone request", 1, 64))
     shorten: bool = _option(True, boolean("cut detours from the found plan, checked in the exact model"))

@@ -87,7 +87,8 @@ class MoveProposer:
             results[i] = found
         return results
 
-    def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False) -> list[list[Proposal]]:
+    def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False,
+               snap_failed: bool = True) -> list[list[Proposal]]:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
@@ -107,7 +108,8 @@ class MoveProposer:
             self.stats.requests += len(requests)
             self.stats.sampled += len(requests)
         results: list[list[Proposal]] = []
-        need_snap = [i for i, (_, b) in enumerate(requests) if variants or b is None or not works[i].any()]
+        need_snap = [i for i, (_, b) in enumerate(requests)
+                     if variants or b is None or (snap_failed and not works[i].any())]
         snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
             ok = starts[i][works[i]]
@@ -124,6 +126,11 @@ class MoveProposer:
                 self._count(chosen[0])
             results.append(chosen)
         return results
+
+    def snapped_samples(self, requests: list[tuple[State, BooleanAction | None]],
+                        starts: list[np.ndarray]) -> list[np.ndarray]:
+        """Per request, the snapped variants of its first samples that the exact model accepts (see `_snapped_samples`)."""
+        return self._snapped_samples(requests, starts)
 
     def _snapped_samples(self, requests, starts) -> list[np.ndarray]:
         """Per request, the snapped variants of its first SNAPPED samples that the exact model accepts (shortest first)."""
@@ -169,6 +176,10 @@ class MoveProposer:
             for index, found in zip(chosen, self._propose([requests[i] for i in chosen], [starts[i] for i in chosen])):
                 results[index] = found
         return results
+
+    def cold_samples(self, requests: list[tuple[State, BooleanAction | None]]) -> list[np.ndarray]:
+        """`samples` cold moves per request, drawn as the `sampling` option says (see `_samples`)."""
+        return self._samples(requests)
 
     def _samples(self, requests) -> list[np.ndarray]:
         """The starting moves of every request: `samples` per request, cold (no move known to work).
