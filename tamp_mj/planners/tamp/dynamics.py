@@ -11,6 +11,7 @@ import numpy as np
 
 from tamp_mj.planners.jaxplan.cache import enable_compilation_cache
 from tamp_mj.planners.tamp.compiled import CompiledModel, exact_model, float64, relaxed_model, shape_signature
+from tamp_mj.planners.tamp.stored_program import StoredProgram
 from tamp_mj.planners.tamp.task import Task
 
 # Reals closer than this are the same value: the determinized dynamics are exact, so a
@@ -52,8 +53,9 @@ class Dynamics:
             # Tasks of one shape signature run the programs of the first one built (traced once), with their own constants.
             self._programs = _programs.setdefault((shape_signature(task), weight), self)
             if self._programs is self:
-                self._macro = jax.jit(jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)))
-                self._step = jax.jit(jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)))
+                stored = stored_key(task)
+                self._macro = StoredProgram("macro", jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)), stored)
+                self._step = StoredProgram("step", jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)), stored)
                 self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
             while len(_programs) > _PROGRAMS_KEPT:
                 _programs.pop(next(iter(_programs)))
@@ -223,6 +225,17 @@ class Dynamics:
             moves, value = self._programs._refiner(iterations)(self._constants, states, booleans, has_boolean, start,
                                                     lr, low, high, schedule)
             return np.asarray(moves), np.asarray(value)
+
+
+def stored_key(task: Task) -> tuple:
+    """What the exact programs of `task` depend on beyond their arguments, for files kept across processes and clones.
+
+    The domain by content (not by path), the object counts, and the instance's settings
+    that the compiler reads outside the fluents' values.
+    """
+    _, domain_digest, counts = shape_signature(task)
+    model = task.model
+    return (domain_digest, counts, int(model.horizon), float(model.discount), str(model.max_allowed_actions))
 
 
 def _chunked(program, constants, batched: tuple, shared: tuple = ()):
