@@ -12,9 +12,8 @@ so the first instance of a class pays for tracing and compiling (cold: the proce
 persistent JAX cache is as it is); the warm medians leave it out. Every plan is judged in
 pyRDDLGym. KEY=VALUE pairs are jaxplan options (time_limit is set by --time-limit).
 
-The random row: 10 open-loop plans of 200 steps per instance (one random primitive a step in
-these sequential instances), run in the exact compiled model, which agrees with pyRDDLGym on
-deterministic models.
+The random row: 10 open-loop plans of 200 steps per instance from the `random` planner (one
+random primitive a step in these sequential instances), run in pyRDDLGym as every other plan is.
 """
 
 from __future__ import annotations
@@ -27,15 +26,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 CLASSES = ("paper", "acceptance", "space", "tight", "4x8", "4x10", "6x12", "4x16")
 RANDOM_PLANS = 10
-RANDOM_STEPS = 200
 
 
 def instances(name: str, folder: Path, seeds: int, space_seeds: int) -> list[str]:
@@ -59,30 +55,11 @@ def instances(name: str, folder: Path, seeds: int, space_seeds: int) -> list[str
             for seed in range(seeds)]
 
 
-def random_solved(problem, seed: int) -> int:
+def random_solved(problem, index: int) -> int:
     """How many of RANDOM_PLANS random plans reach the goal, open loop (see the module's docstring)."""
-    from tamp_mj.planners.tamp.compiled import cached, task_key
-    from tamp_mj.planners.tamp.dynamics import Dynamics
-    from tamp_mj.planners.tamp.plan import Step, rollout
-    from tamp_mj.planners.tamp.task import Task
+    from tamp_mj.planners.random_plan import plan_random
 
-    task = Task.from_model(problem.model, problem.domain_path, problem.instance_path)
-    dynamics = cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
-    concurrent = "concurrent" in str(problem.domain_path)
-    rng = np.random.default_rng(seed)
-    plans = []
-    for _ in range(RANDOM_PLANS):
-        plan = []
-        for _ in range(RANDOM_STEPS):
-            if concurrent:
-                chosen = tuple(b for b in task.booleans if rng.random() < 0.5)
-                plan.append(Step(rng.normal(size=dynamics.dims), chosen))
-            else:
-                choice = int(rng.integers(len(task.booleans) + 1))
-                plan.append(Step(booleans=(task.booleans[choice],)) if choice < len(task.booleans)
-                            else Step(rng.normal(size=dynamics.dims)))
-        plans.append(plan)
-    return sum(step is not None for step in rollout(dynamics, task.initial, plans).goal_step)
+    return sum(plan_random(problem, None, RANDOM_PLANS * index + seed).info["success"] for seed in range(RANDOM_PLANS))
 
 
 def judged_reference(problem, actions) -> bool:

@@ -71,3 +71,25 @@ def test_every_goal_reaching_plan_is_checked_in_physics_and_a_blow_up_is_recorde
     assert blown["physics"]["stop"] == "physics_failed" and "body can_c1" in blown["physics"]["error"]
     assert physics_check(read_records(path)) == (1, 2)
     assert findings(read_records(path), "sequential")["instance 2"] == "no (best configuration, solved per instance: 0: 1/1)"
+
+
+def random_run(domain, instance, success, seed=0, steps=150):
+    spec = {"planner": "random", "instance": instance, "domain": domain, "seed": seed}
+    return {"spec": spec, "result": {"success": success, "steps": steps if success else 200}}
+
+
+RANDOM = [random_run("concurrent", 2, True), random_run("concurrent", 2, False, seed=1), random_run("concurrent", 0, False),
+          random_run("deterministic", 2, False), random_run("stochastic", 2, False), random_run("concurrent-stochastic", 2, True)]
+
+
+def test_the_report_has_a_random_plan_row_in_the_findings_and_in_every_success_table(tmp_path):
+    for name, records in (("sequential", SEQUENTIAL), ("concurrent", CONCURRENT), ("random", RANDOM),
+                          ("best", [run("deterministic", 2, 1.0, False)])):
+        (tmp_path / f"{name}_scaled.jsonl").write_text("\n".join(json.dumps(r) for r in records) + "\n")
+    text = write_report(tmp_path, "scaled").read_text()
+    findings_row = next(line for line in text.splitlines() if line.startswith("| *a random plan*"))
+    assert "| solved per instance: 2: 0/1; stochastic: 0/1 |" in findings_row
+    assert "| solved per instance: 0: 0/1, 2: 1/2; stochastic: 1/1 |" in findings_row
+    assert "| random plan (200 steps, open loop), concurrent domain | 0/1 | - | 1/2, 150.0 steps | - |" in text
+    # The sequential domains' own tables (Fig. 8 and the stochastic one) carry the row too.
+    assert text.count("| random plan (200 steps, open loop) | - | - | 0/1 | - |") == 2

@@ -27,6 +27,7 @@ EXPERIMENTS = {
     "episodes": (grids.episodes, run_episode),
     "sequential": (partial(grids.side_by_side, family="sequential"), plan_once),
     "concurrent": (partial(grids.side_by_side, family="concurrent"), plan_and_execute),
+    "random": (grids.random_plans, plan_once),
 }
 DEFAULT_OUT = Path(__file__).resolve().parent.parent.parent / "docs" / "results"
 

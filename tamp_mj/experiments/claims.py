@@ -75,6 +75,20 @@ def findings(records: Iterable[Record], family: str) -> dict[str, str]:
     return result
 
 
+def random_row(records: Iterable[Record], family: str) -> str:
+    """What random plans did in the family's two domains: solved per instance of the deterministic one, and in all of the stochastic one."""
+    runs = [r for r in records if "error" not in r["result"] and r["spec"]["planner"] == "random"]
+    deterministic, stochastic = FAMILIES[family]
+    per_instance = {i: [r for r in runs if r["spec"]["domain"] == deterministic and int(r["spec"]["instance"]) == i]
+                    for i in INSTANCES}
+    shown = ", ".join(f"{i}: {_solved(rs)}" for i, rs in per_instance.items() if rs)
+    noisy = [r for r in runs if r["spec"]["domain"] == stochastic]
+    parts = [f"solved per instance: {shown}"] if shown else []
+    if noisy:
+        parts.append(f"stochastic: {_solved(noisy)}")
+    return "; ".join(parts) or "-"
+
+
 def physics_check(records: Iterable[Record]) -> tuple[int, int] | None:
     """Of the goal-reaching plans executed in physics: how many reached the goal there with every step consistent."""
     checked = [r["result"]["physics"] for r in _runs(records) if "physics" in r["result"]]
@@ -84,10 +98,15 @@ def physics_check(records: Iterable[Record]) -> tuple[int, int] | None:
     return good, len(checked)
 
 
-def markdown_table(by_family: dict[str, dict[str, str]]) -> str:
-    """The paper's findings beside what each family gives."""
+RANDOM_CLAIM = "*a random plan* (the yardstick: 200 steps, open loop; concurrent steps in the concurrent domains)"
+
+
+def markdown_table(by_family: dict[str, dict[str, str]], random: dict[str, str] | None = None) -> str:
+    """The paper's findings beside what each family gives, and what random plans give (`random`: family -> random_row)."""
     lines = ["| the paper found | " + " | ".join(f"{f} domain here" for f in by_family) + " |",
              "|---|" + "---|" * len(by_family)]
     for key, claim in PAPER.items():
         lines.append(f"| {claim} | " + " | ".join(found.get(key, "-") for found in by_family.values()) + " |")
+    if random:
+        lines.append(f"| {RANDOM_CLAIM} | " + " | ".join(random.get(f, "-") for f in by_family) + " |")
     return "\n".join(lines)

@@ -110,6 +110,17 @@ def episodes(scale: str) -> list[dict[str, Any]]:
     ]
 
 
+RANDOM_SEEDS = {"scaled": 10, "full": 30}
+"""Random plans per (domain, instance): the yardstick row of every table of the report."""
+
+
+def random_plans(scale: str) -> list[dict[str, Any]]:
+    """The random planner (open loop, 200 steps) on every instance of both families' domains, seed-major."""
+    domains = [domain for family in FAMILIES.values() for domain in family]
+    return [{"planner": "random", "instance": instance, "domain": domain, "seed": seed}
+            for seed in range(RANDOM_SEEDS[scale]) for domain in domains for instance in INSTANCES]
+
+
 def _paper(instance: int, domain: str, weight: float, lr: float, epochs: int, batch: int, seed: int) -> dict[str, Any]:
     return {
         "planner": "jaxplan-paper", "instance": instance, "domain": domain, "weight": weight, "lr": lr,

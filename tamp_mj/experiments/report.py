@@ -11,7 +11,7 @@ from tamp_mj.experiments import figures as F
 from tamp_mj.experiments.grids import BEST, FAMILIES
 from tamp_mj.experiments.records import read_results
 
-RESULTS = ("paper", "best", "best_nondef1", "weights", "ours", "episodes")
+RESULTS = ("paper", "best", "best_nondef1", "weights", "ours", "episodes", "random")
 """The results files of the sweeps the report draws, besides the side-by-side families' (grids.FAMILIES)."""
 
 FAMILY_OF = {domain: family for family, domains in FAMILIES.items() for domain in domains}
@@ -22,10 +22,15 @@ def _paper_label(spec) -> str:
     return f"jaxplan-paper (best config, max-nondef-actions {limit})" if limit else "jaxplan-paper (best config)"
 
 
+RANDOM_LABEL = "random plan (200 steps, open loop)"
+
+
 def _label_deterministic(record) -> str | None:
     spec = record["spec"]
     if spec["domain"] != "deterministic":
         return None
+    if spec["planner"] == "random":
+        return RANDOM_LABEL
     return f"jaxplan-guided ({spec['init']} init)" if spec["planner"] == "jaxplan-guided" else _paper_label(spec)
 
 
@@ -33,6 +38,8 @@ def _label_stochastic(record) -> str | None:
     spec = record["spec"]
     if spec.get("domain") != "stochastic":
         return None
+    if spec["planner"] == "random":
+        return RANDOM_LABEL
     if "replan" in spec:
         loop = f"closed loop (replan every {spec['replan']})" if spec["replan"] else "open loop (episode)"
         return f"{spec['planner']} {loop}"
@@ -59,16 +66,21 @@ def _instance_section(records, label, png: Path, title: str, heading: str, alt: 
 
 
 def _family(record) -> str:
-    return f"{FAMILY_OF[record['spec']['domain']]} domain"
+    family = f"{FAMILY_OF[record['spec']['domain']]} domain"
+    return f"{RANDOM_LABEL}, {family}" if record["spec"]["planner"] == "random" else family
 
 
-def _side_by_side(out: Path, scale: str, by_family: dict[str, list]) -> list[str]:
-    """Fig. 7, the instance-2 weight sweep and Fig. 8 from both domain families, and the paper's findings beside them."""
+def _side_by_side(out: Path, scale: str, by_family: dict[str, list], random: list) -> list[str]:
+    """Fig. 7, the instance-2 weight sweep and Fig. 8 from both domain families, and the paper's findings beside them.
+
+    `random` holds the random planner's runs: a row of the findings table and of Fig. 8."""
     runs = [r for records in by_family.values() for r in records]
     if not runs:
         return []
+    families = [f for f, records in by_family.items() if records]
     sections = ["## Sequential and concurrent domains side by side (vanilla JaxPlan)\n",
-                C.markdown_table({f: C.findings(records, f) for f, records in by_family.items() if records}), ""]
+                C.markdown_table({f: C.findings(by_family[f], f) for f in families},
+                                 {f: C.random_row(random, f) for f in families} if random else None), ""]
     checked = C.physics_check(by_family["concurrent"])
     if checked:
         sections.append(f"Goal-reaching plans of the concurrent domain executed in physics: {checked[0]} of "
@@ -87,6 +99,7 @@ def _side_by_side(out: Path, scale: str, by_family: dict[str, list]) -> list[str
                  F.markdown_weight_table(table), f"\n![weights side by side](weights_instance2_side_by_side_{scale}.png)\n"]
     best = [r for r in runs if r["spec"]["domain"] in deterministic
             and float(r["spec"]["weight"]) == BEST["weight"] and float(r["spec"]["lr"]) == BEST["lr"]]
+    best += [r for r in random if r["spec"]["domain"] in deterministic and FAMILY_OF[r["spec"]["domain"]] in families]
     sections += _instance_section(
         best, _family, out / f"fig8_side_by_side_{scale}.png", "Best configuration: success per instance (paper Fig. 8)",
         "Best configuration (weight 1, lr 0.1), every seed: success per instance (paper Fig. 8)", "Fig. 8 side by side",
@@ -112,7 +125,8 @@ def write_report(out: Path, scale: str) -> Path:
     if unreadable:
         sections.append(f"**{len(unreadable)} lines that are no JSON record are left out of every count below:** "
                         f"{', '.join(unreadable)}.\n")
-    sections += _side_by_side(out, scale, {family: results[family] for family in FAMILIES})
+    random = results["random"]
+    sections += _side_by_side(out, scale, {family: results[family] for family in FAMILIES}, random)
     if grid:
         table = F.plan_length_per_weight(grid)
         F.plot_weight(table, out / f"fig7_weight_{scale}.png")
@@ -128,6 +142,7 @@ def write_report(out: Path, scale: str) -> Path:
                      F.markdown_weight_table(table), f"\n![weights](weights_instance2_{scale}.png)\n"]
     deterministic = best + ours
     if deterministic:
+        deterministic += random
         sections += _instance_section(
             deterministic, _label_deterministic, out / f"fig8_instances_{scale}.png",
             "Deterministic: success per instance (paper Fig. 8)",
@@ -135,6 +150,7 @@ def write_report(out: Path, scale: str) -> Path:
         )
     stochastic = best + ours + episodes
     if stochastic:
+        stochastic += random
         sections += _instance_section(
             stochastic, _label_stochastic, out / f"stochastic_{scale}.png",
             "Stochastic: success per instance",

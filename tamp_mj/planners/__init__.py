@@ -20,6 +20,7 @@ PLANNERS: dict[str, str] = {
     "jaxplan": "tamp_mj.planners.tamp.planner:plan_jaxplan",
     "jaxplan-guided": "tamp_mj.planners.jaxplan.guided:plan_jaxplan",
     "jaxplan-paper": "tamp_mj.planners.jaxplan.paper:plan_jaxplan_paper",
+    "random": "tamp_mj.planners.random_plan:plan_random",
 }
 
 
