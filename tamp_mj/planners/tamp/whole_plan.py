@@ -12,7 +12,7 @@ import optax
 from tamp_mj.planners.jaxplan.library import logic
 from tamp_mj.planners.jaxplan.library import planner as jp
 from tamp_mj.planners.jaxplan.skeleton import SKELETON_KEY, JaxSkeletonPlan
-from tamp_mj.planners.tamp.compiled import bucket, cached, float64, task_key
+from tamp_mj.planners.tamp.compiled import bucket, cached, float64, is_cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.plan import Step
 from tamp_mj.planners.tamp.task import State, Task
@@ -45,6 +45,28 @@ class _Compiled:
     runs: int = 0
 
 
+def _key(task: Task, horizon: int, batch: int, learning_rate: float, weight: float) -> tuple:
+    return ("whole_plan",) + task_key(task) + (horizon, batch, learning_rate, weight)
+
+
+def rollout_horizon(task: Task, length: int, batch: int, learning_rate: float, weight: float) -> int:
+    """The rollout horizon for a plan of `length` steps: the shortest one already compiled for the task that fits it, else its bucket.
+
+    A plan shorter than the horizon is padded with steps that do nothing, so a closed loop,
+    whose plans shorten as the goal nears, compiles JaxPlan's programs once per task, for
+    its first plan, instead of once per power of two it passes (minutes each on a loaded 2-core CPU).
+    """
+    longest = max(task.horizon, length)
+    candidates, horizon = [], bucket(length, 16)
+    while True:
+        candidates.append(min(horizon, longest))
+        if horizon >= longest:
+            break
+        horizon *= 2
+    built = [h for h in candidates if is_cached(_key(task, h, batch, learning_rate, weight))]
+    return built[0] if built else candidates[0]
+
+
 def _compiled(task: Task, horizon: int, batch: int, learning_rate: float, weight: float) -> _Compiled:
     def build() -> _Compiled:
         started = time.perf_counter()
@@ -65,14 +87,14 @@ def _compiled(task: Task, horizon: int, batch: int, learning_rate: float, weight
         )
         return _Compiled(planner, time.perf_counter() - started)
 
-    return cached(("whole_plan",) + task_key(task) + (horizon, batch, learning_rate, weight), build)
+    return cached(_key(task, horizon, batch, learning_rate, weight), build)
 
 
 def optimise_plan(dynamics: Dynamics, start: State, steps: list[Step], iterations: int, batch: int,
                   learning_rate: float, weight: float, seed: int, cold: bool) -> Optimised:
     """Runs JaxPlan on the plan's skeleton: booleans fixed, the move steps' values trained from the plan's (or from ~0)."""
     task = dynamics.task
-    horizon = min(bucket(len(steps), 16), max(task.horizon, len(steps)))
+    horizon = rollout_horizon(task, len(steps), batch, learning_rate, weight)
     with float64():
         compiled = _compiled(task, horizon, batch, learning_rate, weight)
         planner = compiled.planner
