@@ -62,6 +62,14 @@ def random_solved(problem, index: int) -> int:
     return sum(plan_random(problem, None, RANDOM_PLANS * index + seed).info["success"] for seed in range(RANDOM_PLANS))
 
 
+def gradient_spent(info: dict) -> dict:
+    """What the move proposer's gradient stage cost in one plan call: iterations, seconds, moves it found."""
+    proposer = info.get("proposer", {})
+    iterations = proposer.get("gradient_iterations", 0)
+    return {"iterations": iterations, "seconds": iterations * proposer.get("seconds_per_gradient_iteration", 0.0),
+            "found": proposer.get("by_gradient", 0)}
+
+
 def judged_reference(problem, actions) -> bool:
     """Whether the reference plan earns the goal reward in pyRDDLGym."""
     from tamp_mj import Simulator
@@ -98,10 +106,12 @@ def worker(args) -> None:
                 record["jaxplan"] = {"solved": bool(info["success"]), "steps": info["steps"],
                                      "seconds": time.perf_counter() - started, "search": info.get("search", {}),
                                      "origins": info.get("moves_by_origin", {}),
+                                     "gradient": gradient_spent(info),
                                      "compile_seconds": info.get("compile_seconds", 0.0)}
             except TampError as error:
+                failed = getattr(error, "info", {})
                 record["jaxplan"] = {"solved": False, "seconds": time.perf_counter() - started, "error": str(error),
-                                     "search": getattr(error, "info", {}).get("search", {})}
+                                     "search": failed.get("search", {}), "gradient": gradient_spent(failed)}
             record["random"] = {"solved": random_solved(problem, index), "plans": RANDOM_PLANS}
             out.write(json.dumps(record) + "\n")
             out.flush()
@@ -128,14 +138,25 @@ def _median(values) -> str:
     return f"{statistics.median(values):.2f}" if values else "-"
 
 
+def _gradient_share(rows) -> str:
+    """The gradient stage's seconds as a share of jaxplan's, over a class, and the moves it found ('-': not recorded)."""
+    spent = [r["jaxplan"]["gradient"] for r in rows if "gradient" in r["jaxplan"]]
+    if not spent:
+        return "-"
+    total = sum(r["jaxplan"]["seconds"] for r in rows if "gradient" in r["jaxplan"])
+    share = sum(g["seconds"] for g in spent) / total if total else 0.0
+    return f"{100 * share:.0f} % ({sum(g['found'] for g in spent)})"
+
+
 def table(args) -> None:
     """The per-class table of the records in --out."""
     records = [json.loads(line) for line in Path(args.out).read_text().splitlines() if line.strip()]
     print("| class | instances | solved: reference | solved: jaxplan | solved by the reference, not by jaxplan "
           "| jaxplan no longer than the reference | plan length ratio, median | planning time ratio, median (warm) "
           "| jaxplan s, median (warm) | reference s, median | jaxplan s, first instance (cold process) "
-          "| final moves: sampling / snapping / gradient | random plans solving (of 10 per instance) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| final moves: sampling / snapping / gradient | gradient: share of jaxplan s (moves it found) "
+          "| random plans solving (of 10 per instance) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in CLASSES:
         rows = [r for r in records if r["class"] == name]
         if not rows:
@@ -148,13 +169,14 @@ def table(args) -> None:
         origins = {k: sum(r["jaxplan"].get("origins", {}).get(k, 0) for r in rows) for k in ("sampling", "snapping", "gradient")}
         first = min(rows, key=lambda r: r["index"])
         random_ok = sum(r["random"]["solved"] for r in rows)
+        gradient = _gradient_share(rows)
         print(f"| {name} | {len(rows)} | {sum(r['reference']['solved'] for r in rows)} "
               f"| {sum(r['jaxplan']['solved'] for r in rows)} | {missed} | {shorter}/{len(both)} "
               f"| {_median(r['jaxplan']['steps'] / r['reference']['steps'] for r in both)} "
               f"| {_median(r['jaxplan']['seconds'] / r['reference']['seconds'] for r in warm_both)} "
               f"| {_median(r['jaxplan']['seconds'] for r in warm)} | {_median(r['reference']['seconds'] for r in rows)} "
               f"| {first['jaxplan']['seconds']:.1f} | {origins['sampling']} / {origins['snapping']} / {origins['gradient']} "
-              f"| {random_ok}/{RANDOM_PLANS * len(rows)} |")
+              f"| {gradient} | {random_ok}/{RANDOM_PLANS * len(rows)} |")
 
 
 def main() -> None:

@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any, Callable, Iterator
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 from pyRDDLGym_jax.core.compiler import JaxRDDLCompiler
 
@@ -53,7 +52,7 @@ class CompiledModel:
 
     task: Task
     step: Step
-    non_fluents: dict[str, jnp.ndarray]
+    non_fluents: dict[str, np.ndarray]
     params: dict[Any, Any]
     overrides: dict[Any, str]
     seconds: float
@@ -79,7 +78,7 @@ def _compile(task: Task, compiler_type: type, **kwargs: Any) -> CompiledModel:
     if key in _steps:
         _steps.move_to_end(key)
         donor = _steps[key]
-        non_fluents = {name: jnp.asarray(task.non_fluents[name]) for name in donor.non_fluents}
+        non_fluents = {name: np.asarray(task.non_fluents[name]) for name in donor.non_fluents}
         return CompiledModel(task, donor.step, non_fluents, donor.params, donor.overrides, time.perf_counter() - started)
     model = _compile_new(task, compiler_type, started, **kwargs)
     _steps[key] = model
@@ -94,18 +93,20 @@ def _compile_new(task: Task, compiler_type: type, started: float, **kwargs: Any)
     transition = compiler.compile_transition()
     fls, nfls = compiler.split_fluent_nonfluent(compiler.init_values)
     # Interm and next-state fluents are recomputed every step; their start values only give the shapes.
-    template = {name: jnp.asarray(value) for name, value in fls.items()}
+    # NumPy, not JAX, arrays for the constants and arguments: each eager jnp.asarray or PRNGKey is
+    # a small XLA program of its own, lowered in every process (a second or more, cold, on 2 cores).
+    template = {name: np.asarray(value) for name, value in fls.items()}
     state_names = task.state_names
-    key = jax.random.PRNGKey(0)
 
     def step(state, action, non_fluents, params):
+        key = jax.random.PRNGKey(0)
         fluents = dict(template)
         fluents.update(state)
         fluents.update(action)
         out, log, _ = transition(key, action, fluents, non_fluents, params)
         return {name: out[name] for name in state_names}, log["reward"]
 
-    non_fluents = {name: jnp.asarray(value) for name, value in nfls.items()}
+    non_fluents = {name: np.asarray(value) for name, value in nfls.items()}
     params = dict(compiler.model_aux["params"])
     # Jitted on its own, the step is traced once per argument signature and reused by every
     # program that calls it: tracing pyRDDLGym-jax's expression tree is the slow part.

@@ -49,7 +49,7 @@ class Dynamics:
             # The state fluents a move can change continuously, and the others.
             self.real_states = tuple(n for n in task.state_names if ranges[n] in ("real", "int"))
             self._bool_states = tuple(n for n in task.state_names if ranges[n] not in ("real", "int"))
-            self._constants = {"exact": (self.exact.non_fluents, self.exact.params), "scale": jnp.asarray(task.scale)}
+            self._constants = {"exact": (self.exact.non_fluents, self.exact.params), "scale": np.asarray(task.scale)}
             # Tasks of one shape signature run the programs of the first one built (traced once), with their own constants.
             self._programs = _programs.setdefault((shape_signature(task), weight), self)
             if self._programs is self:
