@@ -23,6 +23,8 @@ from tamp_mj.planners.tamp.reward_distance import RewardDistance
 from tamp_mj.planners.tamp.task import Task
 from tamp_mj.rddl_files import TEST_DOMAIN, TEST_INSTANCE
 
+from macro_rows import random_macro_rows
+
 PACKAGE = Path(__file__).resolve().parent.parent / "tamp_mj" / "planners" / "tamp"
 
 # Small budgets: the tests check behaviour, benchmarks/ measures it.
@@ -278,14 +280,8 @@ def test_instances_with_the_same_object_counts_share_programs_that_give_each_its
     shared = (dynamics.Dynamics(first, 1.0), dynamics.Dynamics(second, 1.0))[1]
     assert shared._programs is not shared
     rng = np.random.default_rng(0)
-    rows = 64
-    states = batch_states([second.initial], second.state_names, rows)
-    moves = rng.normal(0.0, 3.0, (rows, shared.dims))
-    booleans = {n: np.zeros((rows,) + second.action_shape(n), bool) for n in shared.boolean_names}
-    for i in range(rows):
-        b = second.booleans[rng.integers(len(second.booleans))]
-        booleans[b.name][(i,) + b.index] = True
-    has_boolean = rng.random(rows) < 0.7
+    states, moves, booleans = random_macro_rows(second, shared, 64, rng)
+    has_boolean = rng.random(64) < 0.7
     dynamics._programs.clear()
     compiled._steps.clear()
     own = dynamics.Dynamics(second, 1.0)

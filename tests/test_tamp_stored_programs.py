@@ -56,22 +56,16 @@ _CHILD = textwrap.dedent("""
     import json, sys
     import numpy as np
     from tamp_mj import load_problem
-    from tamp_mj.planners.tamp.compiled import batch_states
     from tamp_mj.planners.tamp.dynamics import Dynamics
     from tamp_mj.planners.tamp.task import Task
+    from macro_rows import random_macro_rows
 
     problem = load_problem(1)
     task = Task.from_model(problem.model, problem.domain_path, problem.instance_path)
     dynamics = Dynamics(task, 1.0)
     rng = np.random.default_rng(0)
-    rows = 32
-    states = batch_states([task.initial], task.state_names, rows)
-    moves = rng.normal(0.0, 3.0, (rows, dynamics.dims))
-    booleans = {n: np.zeros((rows,) + task.action_shape(n), bool) for n in dynamics.boolean_names}
-    for i in range(rows):
-        b = task.booleans[rng.integers(len(task.booleans))]
-        booleans[b.name][(i,) + b.index] = True
-    works, nxt, reward, _, _ = dynamics.macro(states, moves, booleans, rng.random(rows) < 0.7)
+    states, moves, booleans = random_macro_rows(task, dynamics, 32, rng)
+    works, nxt, reward, _, _ = dynamics.macro(states, moves, booleans, rng.random(32) < 0.7)
     programs = dynamics._programs
     print(json.dumps({"loaded": programs._macro.loaded + programs._step.loaded,
                       "compiled": programs._macro.compiled + programs._step.compiled,
@@ -81,7 +75,7 @@ _CHILD = textwrap.dedent("""
 
 
 def test_a_new_process_runs_the_dynamics_on_loaded_programs_and_gets_the_traced_ones_results_bit_for_bit(tmp_path):
-    env = {**os.environ, "TAMP_MJ_JAX_CACHE": str(tmp_path / "cache"), "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "TAMP_MJ_JAX_CACHE": str(tmp_path / "cache"), "PYTHONPATH": os.pathsep.join((str(ROOT), str(ROOT / "tests")))}
 
     def child() -> dict:
         done = subprocess.run([sys.executable, "-c", _CHILD], capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
