@@ -12,9 +12,8 @@ so the first instance of a class pays for tracing and compiling (cold: the proce
 persistent JAX cache is as it is); the warm medians leave it out. Every plan is judged in
 pyRDDLGym. KEY=VALUE pairs are jaxplan options (time_limit is set by --time-limit).
 
-The random row: 10 open-loop plans of 200 steps per instance (one random primitive a step in
-these sequential instances), run in the exact compiled model, which agrees with pyRDDLGym on
-deterministic models.
+The random row: 10 open-loop plans of 200 steps per instance from the `random` planner (one
+random primitive a step in these sequential instances), run in pyRDDLGym as every other plan is.
 """
 
 from __future__ import annotations
@@ -27,15 +26,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 CLASSES = ("paper", "acceptance", "space", "tight", "4x8", "4x10", "6x12", "4x16")
 RANDOM_PLANS = 10
-RANDOM_STEPS = 200
 
 
 def instances(name: str, folder: Path, seeds: int, space_seeds: int) -> list[str]:
@@ -59,30 +55,19 @@ def instances(name: str, folder: Path, seeds: int, space_seeds: int) -> list[str
             for seed in range(seeds)]
 
 
-def random_solved(problem, seed: int) -> int:
+def random_solved(problem, index: int) -> int:
     """How many of RANDOM_PLANS random plans reach the goal, open loop (see the module's docstring)."""
-    from tamp_mj.planners.tamp.compiled import cached, task_key
-    from tamp_mj.planners.tamp.dynamics import Dynamics
-    from tamp_mj.planners.tamp.plan import Step, rollout
-    from tamp_mj.planners.tamp.task import Task
+    from tamp_mj.planners.random_plan import plan_random
 
-    task = Task.from_model(problem.model, problem.domain_path, problem.instance_path)
-    dynamics = cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
-    concurrent = "concurrent" in str(problem.domain_path)
-    rng = np.random.default_rng(seed)
-    plans = []
-    for _ in range(RANDOM_PLANS):
-        plan = []
-        for _ in range(RANDOM_STEPS):
-            if concurrent:
-                chosen = tuple(b for b in task.booleans if rng.random() < 0.5)
-                plan.append(Step(rng.normal(size=dynamics.dims), chosen))
-            else:
-                choice = int(rng.integers(len(task.booleans) + 1))
-                plan.append(Step(booleans=(task.booleans[choice],)) if choice < len(task.booleans)
-                            else Step(rng.normal(size=dynamics.dims)))
-        plans.append(plan)
-    return sum(step is not None for step in rollout(dynamics, task.initial, plans).goal_step)
+    return sum(plan_random(problem, None, RANDOM_PLANS * index + seed).info["success"] for seed in range(RANDOM_PLANS))
+
+
+def gradient_spent(info: dict) -> dict:
+    """What the move proposer's gradient stage cost in one plan call: iterations, seconds, moves it found."""
+    proposer = info.get("proposer", {})
+    iterations = proposer.get("gradient_iterations", 0)
+    return {"iterations": iterations, "seconds": iterations * proposer.get("seconds_per_gradient_iteration", 0.0),
+            "found": proposer.get("by_gradient", 0)}
 
 
 def judged_reference(problem, actions) -> bool:
@@ -121,10 +106,12 @@ def worker(args) -> None:
                 record["jaxplan"] = {"solved": bool(info["success"]), "steps": info["steps"],
                                      "seconds": time.perf_counter() - started, "search": info.get("search", {}),
                                      "origins": info.get("moves_by_origin", {}),
+                                     "gradient": gradient_spent(info),
                                      "compile_seconds": info.get("compile_seconds", 0.0)}
             except TampError as error:
+                failed = getattr(error, "info", {})
                 record["jaxplan"] = {"solved": False, "seconds": time.perf_counter() - started, "error": str(error),
-                                     "search": getattr(error, "info", {}).get("search", {})}
+                                     "search": failed.get("search", {}), "gradient": gradient_spent(failed)}
             record["random"] = {"solved": random_solved(problem, index), "plans": RANDOM_PLANS}
             out.write(json.dumps(record) + "\n")
             out.flush()
@@ -151,14 +138,25 @@ def _median(values) -> str:
     return f"{statistics.median(values):.2f}" if values else "-"
 
 
+def _gradient_share(rows) -> str:
+    """The gradient stage's seconds as a share of jaxplan's, over a class, and the moves it found ('-': not recorded)."""
+    spent = [r["jaxplan"]["gradient"] for r in rows if "gradient" in r["jaxplan"]]
+    if not spent:
+        return "-"
+    total = sum(r["jaxplan"]["seconds"] for r in rows if "gradient" in r["jaxplan"])
+    share = sum(g["seconds"] for g in spent) / total if total else 0.0
+    return f"{100 * share:.0f} % ({sum(g['found'] for g in spent)})"
+
+
 def table(args) -> None:
     """The per-class table of the records in --out."""
     records = [json.loads(line) for line in Path(args.out).read_text().splitlines() if line.strip()]
     print("| class | instances | solved: reference | solved: jaxplan | solved by the reference, not by jaxplan "
           "| jaxplan no longer than the reference | plan length ratio, median | planning time ratio, median (warm) "
           "| jaxplan s, median (warm) | reference s, median | jaxplan s, first instance (cold process) "
-          "| final moves: sampling / snapping / gradient | random plans solving (of 10 per instance) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| final moves: sampling / snapping / gradient | gradient: share of jaxplan s (moves it found) "
+          "| random plans solving (of 10 per instance) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in CLASSES:
         rows = [r for r in records if r["class"] == name]
         if not rows:
@@ -171,13 +169,14 @@ def table(args) -> None:
         origins = {k: sum(r["jaxplan"].get("origins", {}).get(k, 0) for r in rows) for k in ("sampling", "snapping", "gradient")}
         first = min(rows, key=lambda r: r["index"])
         random_ok = sum(r["random"]["solved"] for r in rows)
+        gradient = _gradient_share(rows)
         print(f"| {name} | {len(rows)} | {sum(r['reference']['solved'] for r in rows)} "
               f"| {sum(r['jaxplan']['solved'] for r in rows)} | {missed} | {shorter}/{len(both)} "
               f"| {_median(r['jaxplan']['steps'] / r['reference']['steps'] for r in both)} "
               f"| {_median(r['jaxplan']['seconds'] / r['reference']['seconds'] for r in warm_both)} "
               f"| {_median(r['jaxplan']['seconds'] for r in warm)} | {_median(r['reference']['seconds'] for r in rows)} "
               f"| {first['jaxplan']['seconds']:.1f} | {origins['sampling']} / {origins['snapping']} / {origins['gradient']} "
-              f"| {random_ok}/{RANDOM_PLANS * len(rows)} |")
+              f"| {gradient} | {random_ok}/{RANDOM_PLANS * len(rows)} |")
 
 
 def main() -> None:
