@@ -260,7 +260,7 @@ class Executor:
         """Asks the arm for the primitive's motion and drives it; the refusal's outcome if the arm cannot,
         with the arm left where it was (the step's mismatches then name the fluent it breaks)."""
         started = time.perf_counter()
-        motion = self.rig.motion(primitive, before, after, self.ctrl)
+        motion = self.rig.motion(primitive, before, after, self.ctrl, self.data)
         self.timing.motion += time.perf_counter() - started
         if isinstance(motion, Refusal):
             self._refusals.append(motion)

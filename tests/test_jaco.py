@@ -91,6 +91,24 @@ def test_a_can_pushed_between_steps_is_reported_at_the_step_it_moved(instance0):
     assert [(m.step, m.fluent) for m in record.mismatches] == [(1, "x_position_c(c1)")]
 
 
+def test_regrasp_cycles_leave_a_carried_can_where_the_domain_says_instead_of_adding_up_its_pushes(instance0):
+    # Each grasp pushes the can ~0.85 mm towards the carriage; aimed by the RDDL state alone, four cycles of
+    # put-down, pick-up and a carry off the shelf and back left it 0.058 units off, growing 0.013 a cycle.
+    executor = Executor(instance0, arm="jaco")
+    approach = (A.move(2, 0), A.extend(), A.move(0, 2), A.pick_up("c0"), A.retract(), A.extend(), A.move(0, 0.2))
+    assert all(executor.step(action).consistent for action in approach)
+    errors = []
+    for _ in range(4):
+        for action in (A.put_down("c0"), A.pick_up("c0"), A.retract(), A.extend(), A.move(0, 0.2)):
+            record = executor.step(action)
+            assert record.consistent
+            if "put-down___c0" in action:
+                errors.append([record.physical[f] - record.predicted[f] for f in ("x_position_c(c0)", "y_position_c(c0)")])
+    errors = np.array(errors)
+    assert np.abs(errors).max() < 0.02
+    assert np.abs(errors[-1] - errors[1]).max() < 0.004  # no growth once the first regrasp has settled
+
+
 def test_a_can_dropped_from_the_hand_is_reported_at_the_step_it_fell(instance0):
     executor = Executor(instance0, arm="jaco")
     for action in (A.move(2, 0), A.extend(), A.move(0, 2), A.pick_up("c0")):

@@ -79,8 +79,12 @@ class Rig(Protocol):
     def home(self, data: mujoco.MjData, state: SymbolicState) -> np.ndarray:
         """Writes the arm's joints for `state` into `data.qpos` and returns the actuators' set-points there."""
 
-    def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray) -> Sequence[Segment] | Refusal:
-        """The segments that take the arm from `before` (set-points `ctrl`) to `after`, or why it cannot."""
+    def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray,
+               data: mujoco.MjData) -> Sequence[Segment] | Refusal:
+        """The segments that take the arm from `before` (set-points `ctrl`) to `after`, or why it cannot.
+
+        `data` is physics as it is when the step starts: what the arm's sensors would see (where a can
+        really stands, or sits in the hand), for an arm that aims by them."""
 
     def pose(self, data: mujoco.MjData) -> ArmPose:
         """The RDDL arm that the physical arm shows."""

@@ -136,6 +136,7 @@ class JacoRig:
         self.speeds[self.finger_act] = GRIP_SPEED
         self.hand = model.body(PREFIX + "hand/hand").id
         self.pinch = model.site(PREFIX + "hand/pinchsite").id
+        self.can_bodies = {c: model.body(f"can_{c}").id for c in layout.problem.cans}
         fingers = [f"{PREFIX}hand/finger_{k}_{i}" for i in (1, 2, 3) for k in ("knuckle", "tip")]
         self.grip_geoms = tuple(model.geom(g + "_collision").id for g in fingers)
         self._thumb = set(self.grip_geoms[:2])
@@ -172,11 +173,13 @@ class JacoRig:
         data.qpos[self.rail], data.qpos[self.lift], data.qpos[self.arm_qpos] = rail, lift, joints
         return self._ctrl(rail, lift, joints, GRIP_OPEN)
 
-    def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray) -> Sequence[Segment] | Refusal:
-        """Cartesian waypoints of the pinch site for the primitive, solved by IK and checked before sending."""
+    def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray,
+               data: mujoco.MjData) -> Sequence[Segment] | Refusal:
+        """Cartesian waypoints of the pinch site for the primitive, solved by IK and checked before sending;
+        a grasp aims at the can where `data` shows it, a put-down corrects for where it sits in the hand."""
         from tamp_mj.arms.jaco_motion import plan_motion
 
-        return plan_motion(self, primitive, before, after, ctrl)
+        return plan_motion(self, primitive, before, after, ctrl, data)
 
     def pose(self, data: mujoco.MjData) -> ArmPose:
         """x from the pinch site, the tip from the pinch site less the hand's reach ahead of it, the lift's board."""

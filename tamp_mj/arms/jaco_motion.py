@@ -32,21 +32,30 @@ SIDE_CLEAR = 0.22
 """Metres past the rack's side edge to which the hand moves before the lift changes shelf: the elbow,
 up to 0.12 m to the -x side of the hand in the safe position, is then beside the boards, not over them."""
 
+SEEN_LIMIT = 0.05
+"""RDDL units: the largest offset of a can from its predicted place that the hand corrects by what it sees.
+Closing pushes a can about 0.85 mm (0.017 units at 5 cm) towards the carriage and opening gives some of it
+back; aiming each grasp at the can as it stands and each put-down by where it sits in the hand keeps
+those pushes from adding up over regrasps (docs/physics.md). Half of the mirror's POSITION_TOLERANCE: a
+can further off was moved by something other than the hand (a bump, a slip), and the hand then works
+at the predicted place, so the mirror keeps showing the fault rather than the arm tidying it away."""
+
 FLUENT_OF = {"move": "x_position_a", "extend": "y_position_a", "retract": "y_position_a"}
 
 
-def plan_motion(rig: "JacoRig", primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray) -> list[Segment] | Refusal:
-    """The primitive's segments, or the Refusal of its first waypoint that fails a check."""
-    return _Planner(rig, before, ctrl).plan(primitive, after)
+def plan_motion(rig: "JacoRig", primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray,
+                data: mujoco.MjData) -> list[Segment] | Refusal:
+    """The primitive's segments, or the Refusal of its first waypoint that fails a check; `data` is what the arm sees."""
+    return _Planner(rig, before, ctrl, data).plan(primitive, after)
 
 
 class _Planner:
     """Builds one step's segments from the arm's current set-points, each waypoint solved and checked."""
 
-    def __init__(self, rig: "JacoRig", before: SymbolicState, ctrl: np.ndarray) -> None:
+    def __init__(self, rig: "JacoRig", before: SymbolicState, ctrl: np.ndarray, data: mujoco.MjData) -> None:
         from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, GRIP_OPEN
 
-        self.rig, self.layout, self.before = rig, rig.layout, before
+        self.rig, self.layout, self.before, self.data = rig, rig.layout, before, data
         self.open, self.closed = np.full(3, GRIP_OPEN), np.full(3, GRIP_CLOSED)
         self.joint_act = [rig.act[j] for j in ARM_JOINTS]
         self.joints = ctrl[self.joint_act].copy()
@@ -100,11 +109,13 @@ class _Planner:
         return [self._line(aside, fluent), self._lift(shelf), self._line(back, fluent)]
 
     def _pick_up(self, can: str, after: SymbolicState) -> list[Segment]:
-        """Over the can with the hand raised and open, down around it, close, lift, and centre it on the arm."""
+        """Over the can (where it is seen) with the hand raised and open, down around it, close, lift, and
+        centre it on the arm."""
         layout, before = self.layout, self.before
         fluent = f"holding({can})"
         self.ignored = can
         centre = can_position(layout, can, before)
+        centre[:2] += self._seen_offset(can, centre)
         board = layout.board_tops[before.working_shelf]
         over = np.array([centre[0], centre[1], board + GRASP_HEIGHT + RAISE])
         down = over.copy()
@@ -128,6 +139,9 @@ class _Planner:
         start = pinch_target(layout, self.before, GRASP_HEIGHT + CARRY, held_reach(layout, self.before))
         down = start.copy()
         down[2] -= CARRY
+        # Where the can sits in the hand is off by what closing pushed it: the hand sets it down that much
+        # the other way, so that it lands at its predicted place.
+        down[:2] -= self._seen_offset(can, can_position(layout, can, self.before))
         segments = [self._line(down, fluent)]
         self.held = None
         around, _ = self.checker.finger_angles(self.rail, self.lift, self.joints, can)
@@ -137,6 +151,13 @@ class _Planner:
         tip = pinch_target(layout, after, GRASP_HEIGHT + RAISE)
         segments += [self._line(raised, fluent), self._line(tip, fluent, memory=(0.0,)), self._still(fluent, grip=self.open)]
         return segments
+
+    def _seen_offset(self, can: str, predicted: np.ndarray) -> np.ndarray:
+        """Metres (x, y) that `can` stands off its `predicted` centre in physics; zero beyond SEEN_LIMIT."""
+        offset = self.data.xpos[self.rig.can_bodies[can], :2] - predicted[:2]
+        if np.max(np.abs(offset)) > SEEN_LIMIT * self.layout.scale:
+            return np.zeros(2)
+        return offset
 
     # -- segments ------------------------------------------------------------------------
 
