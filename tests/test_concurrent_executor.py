@@ -50,12 +50,13 @@ def test_a_part_that_does_not_apply_leaves_physics_where_it_was():
 
 def test_vanilla_jaxplan_on_the_concurrent_domain_reaches_the_goal_in_physics(tmp_path):
     # The paper's settings with a short budget: on this domain JaxPlan solves instance 2 within a few iterations.
-    # Its plan carries c0 off the shelf and back and regrasps it in 29 steps; each such cycle leaves the can
-    # 0.5 mm nearer the Jaco's carriage, so its mirror disagrees from the 137th step (docs/physics.md): the gantry.
-    code = main(["instance=2", "--plan", "jaxplan-paper", "domain=concurrent", "epochs=20", "batch=32", "arm=gantry",
+    # Its 166-step plan puts c0 down and picks it up again in 160 steps, many after a carry: with the Jaco (the
+    # command line's default) aiming by the predicted state alone, its fingers' pushes added up and the mirror
+    # disagreed from the 137th step on (docs/physics.md).
+    code = main(["instance=2", "--plan", "jaxplan-paper", "domain=concurrent", "epochs=20", "batch=32",
                  "render=false", "progress=false", f"out={tmp_path}"])
     report = json.loads((tmp_path / "report.json").read_text())
-    assert code == 0 and report["goal_reached_in_physics"]
+    assert code == 0 and report["goal_reached_in_physics"] and report["arm"] == "jaco"
     assert report["consistent_steps"] == report["steps"] > 0
 
 
