@@ -20,7 +20,7 @@ from tamp_mj.generator import SPACE, generate_instance
 from tamp_mj.planners.reference import reference_plan
 from tamp_mj.scene import build_scene
 
-from bumps import bumped_before_replanning
+from bumps import bumped_before_replanning, push
 from layouts import write_instance
 from realisation import assert_mirrored
 
@@ -107,6 +107,17 @@ def test_regrasp_cycles_leave_a_carried_can_where_the_domain_says_instead_of_add
     errors = np.array(errors)
     assert np.abs(errors).max() < 0.02
     assert np.abs(errors[-1] - errors[1]).max() < 0.004  # no growth once the first regrasp has settled
+
+
+def test_a_can_pushed_just_before_its_pick_up_is_reported_at_the_pick_up_not_tidied_away_by_the_hand(instance0):
+    # The hand aims at a can where physics shows it only within SEEN_LIMIT; 0.3 units off, it works at the
+    # predicted place, so the push stays visible (grabbing the can where it stood would centre it on the arm).
+    executor = Executor(instance0, arm="jaco")
+    for action in (A.move(2, 0), A.extend(), A.move(0, 2)):
+        assert executor.step(action).consistent
+    push(executor, "c0", 0.3)
+    record = executor.step(A.pick_up("c0"))
+    assert "x_position_c(c0)" in {m.fluent for m in record.mismatches}
 
 
 def test_a_can_dropped_from_the_hand_is_reported_at_the_step_it_fell(instance0):
