@@ -139,8 +139,8 @@ class _Planner:
         start = pinch_target(layout, self.before, GRASP_HEIGHT + CARRY, held_reach(layout, self.before))
         down = start.copy()
         down[2] -= CARRY
-        # Where the can sits in the hand is off by what closing pushed it: the hand sets it down that much
-        # the other way, so that it lands at its predicted place.
+        # The held can is off its predicted place by what closing pushed it (and the servos' error): the hand
+        # sets it down that much the other way, so that it lands where the domain puts it.
         down[:2] -= self._seen_offset(can, can_position(layout, can, self.before))
         segments = [self._line(down, fluent)]
         self.held = None
