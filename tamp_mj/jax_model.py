@@ -35,9 +35,10 @@ class JaxModel:
     action_defaults: Fluents
 
 
-def compile_model(model: RDDLLiftedModel) -> JaxModel:
-    """The exact step of `model` (a grounded pyRDDLGym model); leaves JAX in 64-bit mode, as use64bit does."""
-    compiler = JaxRDDLCompiler(model, use64bit=True)
+def compile_model(model: RDDLLiftedModel, compiler_type: type = JaxRDDLCompiler) -> JaxModel:
+    """The exact step of `model` (a grounded pyRDDLGym model) by `compiler_type` (pyRDDLGym-jax's exact compiler
+    or a subclass of it); leaves JAX in 64-bit mode, as use64bit does."""
+    compiler = compiler_type(model, use64bit=True)
     compiler.compile()
     # check_constraints compiles the termination (and logs preconditions, which raise nothing).
     transition = compiler.compile_transition(check_constraints=True)

@@ -47,7 +47,7 @@ def evaluate(config: RunConfig, seeds: int, worlds: Sequence[str], domains: Sequ
     if config.algo == "ppo-jax":
         from tamp_mj.rl.jax.policy import MODEL, JaxPolicy
 
-        path, model = config.folder / MODEL, JaxPolicy.load(config.folder)
+        path, model = config.folder / MODEL, JaxPolicy.load(config.folder, load_problem(config.instance, config.domain))
     else:
         path = config.folder / "model.zip"
         if not path.is_file():

@@ -49,12 +49,12 @@ def pool_of(env, problems):
 def greedy_success(policy: JaxPolicy, task: LearningTask, pool, horizon: int) -> list[dict]:
     """Each pool instance played once by the greedy policy in the functional environment (symbolic, exact)."""
     results = []
-    play, observe = jax.jit(task.env.step_env), jax.jit(task.observe)
+    play, observe = jax.jit(task.env.step_env), jax.jit(task.observation)
     for index in range(int(pool.horizon.shape[0])):
         params = jax.tree_util.tree_map(lambda x: x[index], pool)
-        obs, state = task.env.reset(jax.random.PRNGKey(0), params)
+        _, state = task.env.reset(jax.random.PRNGKey(0), params)
         for step in range(1, horizon + 1):
-            choice, _ = policy.predict(np.asarray(observe(obs, params)))
+            choice, _ = policy.predict_input(observe(state.fluents, params.non_fluents))
             obs, state, _, done, info = play(jax.random.PRNGKey(0), state, task.table.action(jnp.asarray(choice)), params)
             if bool(done):
                 break

@@ -1,4 +1,5 @@
-"""The actor-critic: two tanh MLPs (policy logits over the primitives, state value) on the observation scaled to [-1, 1]."""
+"""The actor-critic: two tanh MLPs (policy logits over the primitives, state value) on the observation scaled to [-1, 1],
+masked primitives (the input's last entries, tamp_mj.rl.jax.observation) given no probability."""
 
 from __future__ import annotations
 
@@ -10,6 +11,10 @@ import jax.numpy as jnp
 import numpy as np
 
 
+MASKED = -1e9
+"""The logit of a masked primitive: no probability, and no NaN if every primitive were masked."""
+
+
 class ActorCritic(nn.Module):
     """Separate policy and value networks of `hidden` units per layer; the observation box scales the input."""
 
@@ -17,6 +22,8 @@ class ActorCritic(nn.Module):
     low: Sequence[float]
     high: Sequence[float]
     hidden: Sequence[int] = (64, 64)
+    masked: bool = False
+    """Whether the input ends with one availability bit per primitive."""
 
     @nn.compact
     def __call__(self, obs: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -28,5 +35,7 @@ class ActorCritic(nn.Module):
             pi = nn.tanh(nn.Dense(width, kernel_init=init)(pi))
             v = nn.tanh(nn.Dense(width, kernel_init=init)(v))
         logits = nn.Dense(self.actions, kernel_init=nn.initializers.orthogonal(0.01))(pi)
+        if self.masked:
+            logits = jnp.where(obs[..., -self.actions:] > 0.5, logits, MASKED)
         value = nn.Dense(1, kernel_init=nn.initializers.orthogonal(1.0))(v)
         return logits, value[..., 0]

@@ -15,7 +15,6 @@ import numpy as np
 
 from tamp_mj.actions import describe
 from tamp_mj.envs.functional import EnvParams, make
-from tamp_mj.envs.spaces import move_bound
 from tamp_mj.rl.curves import WINDOW, Curve, plot_run
 from tamp_mj.rl.jax.network import ActorCritic
 from tamp_mj.rl.jax.policy import save_policy
@@ -25,6 +24,9 @@ from tamp_mj.rl.run_folder import run_folder
 
 PPO = PPOConfig(environments=512, rollout=32, epochs=4, minibatches=8)
 """PPO-jax's hyperparameters: 16,384 steps per update."""
+
+MASKED = True
+"""Primitives whose preconditions fail are masked (tamp_mj.rl.jax.mask)."""
 
 TRAINING_HORIZON = 100
 """Training episodes are cut at 100 steps (the instances' horizon is 200; the reference plans take 8 to 18):
@@ -38,13 +40,9 @@ def train(config, pool: EnvParams | None = None, problem=None, observed: tuple[s
 
     env, params = make(instance=config.instance, domain=config.domain, booleans="discrete", problem=problem)
     pool = jax.tree_util.tree_map(lambda x: x[None], params) if pool is None else pool
-    task = LearningTask(env, pool, config.shaped, TRAINING_HORIZON, observed)
-    box = env.observation_space(params)
-    extra = sum(int(np.size(params.non_fluents[name])) for name in observed)
-    # An observed non-fluent (a can's size) lies between 0 and the shelf's longer side.
-    low = tuple(float(v) for v in box.low) + (0.0,) * extra
-    high = tuple(float(v) for v in box.high) + (move_bound(env.problem),) * extra
-    network = ActorCritic(task.table.n, low, high, PPO.hidden)
+    task = LearningTask(env, pool, config.shaped, TRAINING_HORIZON, observed, MASKED)
+    seen = task.observation
+    network = ActorCritic(task.table.n, seen.low, seen.high, PPO.hidden, masked=MASKED)
     updates = CHUNK * max(1, math.ceil(config.steps / (PPO.batch * CHUNK)))
     with run_folder(config.folder):  # a training stopped before it saves leaves no folder behind
         ppo = dataclasses.replace(PPO, entropy=config.entropy)
@@ -69,13 +67,14 @@ def train(config, pool: EnvParams | None = None, problem=None, observed: tuple[s
             bar.set_postfix(episodes=totals["episodes"], success=f"{recent:.2f}")
         bar.close()
     wall = time.perf_counter() - started
-    save_policy(config.folder, network, runner.train.params, [describe(p) for p in task.table.primitives])
+    save_policy(config.folder, network, runner.train.params, [describe(p) for p in task.table.primitives], observed)
     (config.folder / "curve.json").write_text(json.dumps(asdict(curve)))
     plot_run(curve, f"{config.name} ({updates * PPO.batch} steps)", config.folder / "curve.png")
     trained = updates * PPO.batch
     summary = {
         "config": {**asdict(config), "out": str(config.out)},
-        "hyperparameters": {**asdict(ppo), "training_horizon": TRAINING_HORIZON, "progress_reward": config.shaped},
+        "hyperparameters": {**asdict(ppo), "training_horizon": TRAINING_HORIZON, "progress_reward": config.shaped,
+                            "action_mask": MASKED},
         "environments": PPO.environments,
         "trained_steps": trained,
         "wall_seconds": wall,
