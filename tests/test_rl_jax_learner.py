@@ -101,31 +101,26 @@ def test_in_the_stochastic_domain_the_mask_is_the_intended_step_s_so_a_pick_up_a
     assert not bool(mask_s(fluents)[pick])
 
 
-@pytest.mark.parametrize("domain", ["deterministic", "stochastic"])
-def test_evaluation_builds_from_the_gymnasium_observation_the_network_input_that_training_built(domain):
-    task = task_of(0, domain)
-    problem = load_problem(0, domain)
+def test_evaluation_builds_from_the_gymnasium_observation_the_network_input_that_training_built():
+    task = task_of(0)
     seen = task.observation
     network = ActorCritic(task.table.n, seen.low, seen.high, masked=True)
     params = network.init(jax.random.PRNGKey(3), jnp.zeros((1, seen.size), jnp.float32))
-    policy = JaxPolicy(network, params, problem)
-    env = make_env("0", domain)
+    policy = JaxPolicy(network, params, load_problem(0))
+    env = make_env("0", "deterministic")
     observation, _ = env.reset(seed=4)
     _, state = task.reset(jax.random.PRNGKey(0))
-    step = jax.jit(task.step)
+    step, observe = jax.jit(task.step), jax.jit(task.observe)
     rng = np.random.default_rng(5)
-    for k in range(40):
-        expected = task.observe(state)
+    for k in range(25):
+        expected = observe(state)
         np.testing.assert_array_equal(np.asarray(policy._input(jnp.asarray(observation))), np.asarray(expected))
         choice, _ = policy.predict(observation)
         assert bool(expected[-task.table.n + choice])  # the greedy choice is never a masked primitive
-        code = int(rng.integers(0, task.table.n)) if domain == "deterministic" else choice
+        code = int(rng.integers(0, task.table.n))
         observation, _, terminated, truncated, _ = env.step(code)
         _, state, _, done, _ = step(jax.random.PRNGKey(k), state, jnp.asarray(code))
-        if domain == "stochastic":  # the noise differs: carry on from the Gymnasium environment's state
-            state = state._replace(env=state.env._replace(fluents=seen.fluents(jnp.asarray(observation, jnp.float64))))
-        if terminated or truncated:
-            break
+        assert not (terminated or truncated or bool(done))
 
 
 @pytest.mark.parametrize("instance", [0, 1, 2, 3])

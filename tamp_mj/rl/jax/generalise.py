@@ -4,8 +4,9 @@
 
 Every instance of a pool has the same objects (the compiled step takes its non-fluents and initial
 state as arguments), so the pool is one EnvParams with a leading axis and each training episode
-plays one instance drawn at random. The policy observes the environment's vector (every state
-fluent) followed by the can sizes SIZE_X_c and SIZE_Y_c, the non-fluents the generator varies.
+plays one instance drawn at random. The policy observes tamp_mj.rl.jax.observation's input: the
+environment's vector (every state fluent), the can sizes SIZE_X_c and SIZE_Y_c (the non-fluents the
+generator varies), each can's offset from the tip and the action mask.
 Held-out instances come from other generator seeds. Writes generalisation.json into the run's folder.
 """
 
@@ -104,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         seen = greedy_success(policy, task, pool_of(env, training[:args.held_out]), training[0].horizon)
     result = {
         "spec": {"shelves": args.shelves, "cans": args.cans, "training_instances": args.train, "held_out": args.held_out},
-        "observation": "every state fluent (the environment's vector) followed by SIZE_X_c and SIZE_Y_c of each can",
+        "observation": "every state fluent (the environment's vector), SIZE_X_c and SIZE_Y_c of each can, each can's offset "
+                       "from the tip, one mask bit per primitive",
         "training": {k: summary[k] for k in ("trained_steps", "wall_seconds", "steps_per_second")},
         "ppo_jax_held_out_successes": sum(r["success"] for r in ours),
         "ppo_jax_training_instances_successes": sum(r["success"] for r in seen),
