@@ -39,7 +39,7 @@ def test_a_stored_program_is_compiled_once_and_a_new_one_with_its_key_loads_it_w
     assert again.compiled == 1 and len(list(programs_dir().glob("scaled-*.bin"))) == 2
 
 
-def test_a_damaged_stored_program_is_compiled_afresh_and_filed_again(tmp_path, monkeypatch):
+def test_a_damaged_stored_program_is_compiled_afresh_and_never_loaded_again(tmp_path, monkeypatch):
     monkeypatch.setenv("TAMP_MJ_JAX_CACHE", str(tmp_path))
     key = (uuid.uuid4().hex,)
     x = np.arange(5, dtype=np.float32)
@@ -49,7 +49,13 @@ def test_a_damaged_stored_program_is_compiled_afresh_and_filed_again(tmp_path, m
     program = StoredProgram("scaled", _scaled, key)
     assert np.array_equal(np.asarray(program(x, np.float32(3.0))), expected)
     assert (program.compiled, program.loaded) == (1, 0)
-    assert path.read_bytes() != b"not a program"
+    # Filed again where the fresh binary serializes; where JAX served it from its own cache
+    # (a process that turned that cache on first), it is left unfiled. Never the damaged file.
+    if path.exists():
+        assert path.read_bytes() != b"not a program"
+        again = StoredProgram("scaled", _scaled, key)
+        assert np.array_equal(np.asarray(again(x, np.float32(3.0))), expected)
+        assert (again.compiled, again.loaded) == (0, 1)
 
 
 _CHILD = textwrap.dedent("""
