@@ -15,10 +15,11 @@ from tamp_mj.problem import Problem
 from tamp_mj.simulator import Simulator
 from tamp_mj.symbolic_state import SymbolicState
 
-PLAN_ATTEMPTS = 4
+PLAN_ATTEMPTS = 12
 """How many seeds a planner is given for a plan the arm can realise. The planners know the domain, not the arm's
-body: measured on the paper's four instances with the Jaco, one `jaxplan` plan in four or five is refused
-(a can carried within the fingers' reach of another), and the next seed's plan is realised."""
+body: measured on the paper's four instances with the Jaco, `jaxplan`'s plans of seeds 0-11 are refused
+(a can carried within the fingers' reach of another) for 0, 4, 0 and 9 of the 12 seeds on instances 0-3;
+on instance 3 the first realisable one is seed 4's."""
 
 SEEDS = 2**32
 """Planner seeds wrap around here: JAX's random keys take 32-bit seeds."""
