@@ -29,7 +29,7 @@ def test_the_finger_table_holds_the_fingers_collision_meshes_between_its_rows():
 
 def test_a_can_too_wide_for_the_jacos_hand_is_refused_naming_the_file_and_the_fluent(tmp_path):
     path = write_instance(tmp_path / "wide.rddl", [(0, 2.0, 2.0, 3.2, 3.0), (1, 6.0, 6.0, 1.0, 1.0)])
-    with pytest.raises(InstanceError, match=r"SIZE_X_c\(c0\): 3 units is too wide for the Jaco's hand: .* at most 2.92 units") as refused:
+    with pytest.raises(InstanceError, match=r"SIZE_Y_c\(c0\): 3 units is too wide for the Jaco's hand: .* at most 2.92 units") as refused:
         load_problem(path, arm="jaco")
     assert refused.value.path == path
     load_problem(path, arm="gantry")

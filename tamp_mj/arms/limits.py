@@ -2,7 +2,8 @@
 
 An instance beyond an arm's limits is refused when it is loaded for that arm (`check_instance`); a step
 beyond them is named before any physics runs (`step_violation`, over a whole plan in tamp_mj.realisable).
-The problem and the arms both read these numbers, so this module imports neither."""
+The problem and the arms' rigs both read these numbers, so this module imports neither (only the gantry's
+layout constants)."""
 
 from __future__ import annotations
 
@@ -25,6 +26,9 @@ pads around it: 0.44 units (2.2 cm)."""
 
 SIDE_SLACK = 1e-9
 """RDDL units by which a side may fall short of MIN_CAN_SIDE through rounding and still count as it."""
+
+GAP_SLACK = 1e-9
+"""RDDL units by which the fingers' keep-off distance may fall short through rounding and still count as kept."""
 
 JACO_REACH_NEAR, JACO_REACH_FAR = 0.07, 0.91
 """The band of the Jaco's pinch site's y ahead of its carriage (m) over which the hand-down IK solves
@@ -84,7 +88,8 @@ checks this table against the meshes between its rows): the thumb on +x, a finge
 behind the can, whose tip closes past a can of under 2 cm radius without touching it."""
 
 JACO_MAX_CAN_RADIUS = FINGER_REACH[-1][0]
-"""The widest can (m) the Jaco's hand opens around: at 7 cm its fingers open to 0.22 rad of their 0.15."""
+"""The widest can (m) the Jaco's hand opens around: opened around a can of 7 cm radius its fingers stand at
+0.22 rad, near their fully open 0.15 rad (GRIP_OPEN)."""
 
 
 class Limits(Protocol):
@@ -120,9 +125,8 @@ class JacoLimits:
         scale = jaco_scale(problem)
         for can, size in problem.can_sizes.items():
             if jaco_can_radius(size, scale) > JACO_MAX_CAN_RADIUS:
-                fluent = f"SIZE_X_c({can})" if size[0] >= size[1] else f"SIZE_Y_c({can})"
                 most = 2 * (JACO_MAX_CAN_RADIUS + JACO_FINGER_ROOM) / scale
-                return fluent, (
+                return _side_fluent(can, size), (
                     f"{min(size):g} units is too wide for the Jaco's hand: at {scale * 100:.2f} cm per unit its fingers open "
                     f"around a can whose shorter side is at most {most:.2f} units"
                 )
@@ -214,6 +218,7 @@ def _beyond(around: list[tuple[float, ...]], radius: float, scale: float) -> str
 
 
 def _centre(problem: Problem, state: SymbolicState, can: str) -> tuple[float, float]:
+    """The centre (units) of `can`'s footprint in `state`."""
     size_x, size_y = problem.can_sizes[can]
     place = state.cans[can]
     return place.x + 0.5 * size_x, place.y + 0.5 * size_y
@@ -223,10 +228,6 @@ def _swept(box: tuple[float, float, float, float], a: tuple[float, float], b: tu
     """The box (m, about a can's axis) moved in a straight line from centre `a` to `b` (units): a box in units."""
     x0, x1, y0, y1 = (v / scale for v in box)
     return Rect(min(a[0], b[0]) + x0, min(a[1], b[1]) + y0, max(a[0], b[0]) + x1, max(a[1], b[1]) + y1)
-
-
-GAP_SLACK = 1e-9
-"""RDDL units by which the fingers' keep-off distance may fall short through rounding and still count as kept."""
 
 
 def _distance(rect: Rect, point: tuple[float, float]) -> float:
@@ -248,4 +249,5 @@ def _fluent(before: SymbolicState, after: SymbolicState, can: str) -> str:
 
 
 def _side_fluent(can: str, size: tuple[float, float]) -> str:
+    """The fluent of `can`'s shorter side, the one that sets its radius."""
     return f"SIZE_X_c({can})" if size[0] <= size[1] else f"SIZE_Y_c({can})"
