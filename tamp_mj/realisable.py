@@ -7,8 +7,8 @@ import time
 from typing import Any, Mapping, Sequence
 
 from tamp_mj.actions import Action, describe
-from tamp_mj.errors import PreconditionError
 from tamp_mj.arms.limits import limits_of
+from tamp_mj.errors import PreconditionError
 from tamp_mj.pipeline import is_concurrent, predicted_parts
 from tamp_mj.planners import Planner, PlanResult
 from tamp_mj.problem import Problem
@@ -27,7 +27,8 @@ SEEDS = 2**32
 def check_plan(problem: Problem, plan: Sequence[Action], arm: str, seed: int = 0, start: SymbolicState | None = None) -> None:
     """Raises PreconditionError naming the first step, its action, the fluent it breaks and the reason if `arm`
     cannot realise it; the domain predicts the steps from `start` (the instance's initial state if None) with
-    `seed`'s noise, as the executor does."""
+    `seed`'s noise, as the executor does. The check ends at a step pyRDDLGym rejects: that is no limit of the
+    arm's, and the executor reports it when it comes to it."""
     limits = limits_of(arm)
     simulator = Simulator(problem, seed=seed)
     if start is not None:
@@ -35,7 +36,10 @@ def check_plan(problem: Problem, plan: Sequence[Action], arm: str, seed: int = 0
     concurrent = is_concurrent(problem)
     for index, action in enumerate(plan):
         before = simulator.state
-        transition = simulator.step(action)
+        try:
+            transition = simulator.step(action)
+        except PreconditionError:
+            return
         parts = predicted_parts(problem, before, action, transition) if concurrent else []
         pairs = [(part.before, part.transition.state) for part in parts] or [(before, transition.state)]
         for start_state, end_state in pairs:
@@ -51,6 +55,8 @@ def plan_for_arm(planner: Planner, problem: Problem, arm: str, state: SymbolicSt
     is asked again with the next seed, up to `attempts` plans, or until it returns a plan it returned before (a
     deterministic planner). If every plan is refused, the last one is returned and the mirror reports the step
     the arm cannot do. info['arm_limits'] records the refusals and the seed of the plan returned."""
+    if attempts < 1:
+        raise ValueError(f"attempts: {attempts}; a planner must be asked at least once")
     started = time.perf_counter()
     refused: list[str] = []
     tried: list[list[Action]] = []

@@ -56,3 +56,19 @@ def test_a_planner_that_returns_the_same_refused_plan_again_is_not_asked_a_third
     result = plan_for_arm(planner, close_cans(tmp_path), "jaco", None, 0, {})
     assert PLAN_ATTEMPTS > 2 and seeds == [0, 1] and not result.info["arm_limits"]["realisable"]
     assert plan_for_arm(planner, close_cans(tmp_path), "gantry", None, 0, {}).info["arm_limits"]["realisable"]
+
+
+def test_a_plan_with_a_step_the_domain_rejects_is_left_to_the_executor_not_refused_as_an_arm_limit(tmp_path):
+    seeds = []
+
+    def planner(problem, state, seed, options):
+        seeds.append(seed)
+        return PlanResult("fake", [A.move(2, 0), {"no-such-action": True}, *PICK_C0], 0.0)
+
+    result = plan_for_arm(planner, close_cans(tmp_path), "jaco", None, 0, {})
+    assert seeds == [0] and result.info["arm_limits"]["refused"] == []
+
+
+def test_a_planner_asked_no_times_is_a_usage_error():
+    with pytest.raises(ValueError, match="attempts: 0"):
+        plan_for_arm(get_planner("reference"), load_problem(0), "jaco", None, 0, {}, attempts=0)
