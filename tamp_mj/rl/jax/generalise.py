@@ -57,7 +57,7 @@ def greedy_success(policy: JaxPolicy, task: LearningTask, pool, horizon: int) ->
         _, state = task.env.reset(jax.random.PRNGKey(0), params)
         for step in range(1, horizon + 1):
             choice, _ = policy.predict_input(observe(state.fluents, params.non_fluents))
-            obs, state, _, done, info = play(jax.random.PRNGKey(0), state, task.table.action(jnp.asarray(choice)), params)
+            _, state, _, done, info = play(jax.random.PRNGKey(0), state, task.table.action(jnp.asarray(choice)), params)
             if bool(done):
                 break
         results.append({"instance": index, "success": bool(info["terminated"]), "steps": step})
@@ -101,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
                            seed=args.seed, out=Path(args.out))
         summary = train(config, pool=pool_of(env, training), problem=training[0], observed=OBSERVED)
         policy = JaxPolicy.load(config.folder)
-        task = LearningTask(env, pool_of(env, held_out), 0.0, training[0].horizon, OBSERVED)
+        task = LearningTask(env, pool_of(env, held_out), 0.0, training[0].horizon, OBSERVED, policy.network.masked)
         ours = greedy_success(policy, task, task.pool, training[0].horizon)
         theirs = [reference_success(p) for p in held_out]
         seen = greedy_success(policy, task, pool_of(env, training[:args.held_out]), training[0].horizon)

@@ -16,6 +16,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from tamp_mj.envs.functional.env import EnvState
 from tamp_mj.envs.spaces import move_bound
 from tamp_mj.jax_model import Fluents
 from tamp_mj.rl.jax.mask import PrimitiveMask
@@ -34,13 +35,15 @@ class LearnerObservation:
         box = env.observation_space()
         extra = sum(int(np.size(nf[name])) for name in observed)
         cans = int(np.size(env.model.initial["x_position_c"]))
+        # An offset is at most the shelf's width in x and the run from the safe position to the back edge in y;
+        # 2 units more is slack (the bound only scales the input).
         reach = float(max(nf["MAX_X"] - nf["MIN_X"], nf["MAX_Y"] - nf["SAFE_POSITION_Y"])) + 2.0
         masks = self.actions if masked else 0
         # An observed non-fluent (a can's size) lies between 0 and the shelf's longer side.
         self.low = tuple(float(v) for v in box.low) + (0.0,) * extra + (-reach,) * (2 * cans) + (0.0,) * masks
         self.high = tuple(float(v) for v in box.high) + (move_bound(env.problem),) * extra + (reach,) * (2 * cans) + (1.0,) * masks
-        self._sizes = [(name, tuple(np.shape(env.model.initial[name])), env.model.initial[name].dtype)
-                       for name in env.model.state_names]
+        self._fluents = [(name, tuple(np.shape(env.model.initial[name])), env.model.initial[name].dtype)
+                         for name in env.model.state_names]
 
     @property
     def size(self) -> int:
@@ -49,8 +52,6 @@ class LearnerObservation:
 
     def __call__(self, state: Fluents, nf: Fluents) -> jax.Array:
         """The input vector of one (unbatched) state."""
-        from tamp_mj.envs.functional.env import EnvState
-
         parts = [self.env.observation(EnvState(state, jnp.zeros((), jnp.int32)))]
         parts += [jnp.ravel(nf[name]).astype(jnp.float32) for name in self.observed]
         tip_x = state["x_position_a"] + 0.5 * nf["SIZE_X_a"]
@@ -63,7 +64,7 @@ class LearnerObservation:
     def fluents(self, observation: jax.Array) -> Fluents:
         """The state fluents of an environment observation vector (the Gymnasium environments' or the functional one's)."""
         state, start = {}, 0
-        for name, shape, dtype in self._sizes:
+        for name, shape, dtype in self._fluents:
             size = int(np.prod(shape))
             values = observation[start:start + size].reshape(shape)
             state[name] = (values > 0.5) if dtype == jnp.bool_ else values.astype(dtype)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import flax.serialization
 import jax
@@ -13,6 +13,9 @@ import numpy as np
 
 from tamp_mj.errors import UsageError
 from tamp_mj.rl.jax.network import ActorCritic
+
+if TYPE_CHECKING:
+    from tamp_mj.problem import Problem
 
 MODEL = "model.msgpack"
 POLICY = "policy.json"
@@ -35,7 +38,8 @@ class JaxPolicy:
     the policy plays; `predict_input` takes that input directly.
     """
 
-    def __init__(self, network: ActorCritic, params: Any, problem: Any = None, observed: tuple[str, ...] = ()) -> None:
+    def __init__(self, network: ActorCritic, params: Any, problem: Problem | None = None,
+                 observed: tuple[str, ...] = ()) -> None:
         self.network = network
         self.params = params
         self._logits = jax.jit(lambda p, x: network.apply(p, x)[0])
@@ -53,7 +57,7 @@ class JaxPolicy:
             self._input = jax.jit(lambda obs: seen(seen.fluents(obs.astype(jnp.float64)), nf))
 
     @classmethod
-    def load(cls, folder: Path, problem: Any = None) -> "JaxPolicy":
+    def load(cls, folder: Path, problem: Problem | None = None) -> "JaxPolicy":
         """The policy saved in a run's folder, playing `problem`; UsageError if the folder holds none."""
         if not (folder / MODEL).is_file() or not (folder / POLICY).is_file():
             raise UsageError("model", f"{folder / MODEL}: no such file; train this run first")
