@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from tamp_mj import actions as A
@@ -10,9 +9,9 @@ from tamp_mj import load_problem
 from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, SQUEEZE
 from tamp_mj.arms.jaco_layout import GRASP_HEIGHT, rail_offset
 from tamp_mj.arms.jaco_motion import FINGER_SLACK
+from tamp_mj.arms.limits import JACO_CLEARANCE
 from tamp_mj.executor import Executor
 from tamp_mj.layout import CAN_HEIGHT, can_position
-from tamp_mj.arms.limits import JACO_CLEARANCE
 
 
 def finger_reach(radii) -> dict[float, dict[str, list[tuple[float, float, float, float]]]]:

@@ -9,7 +9,6 @@ import mujoco
 import numpy as np
 
 from tamp_mj.actions import Action
-from tamp_mj.arms.gantry_layout import METRES_PER_UNIT
 from tamp_mj.executor import CONTROL_PERIOD, Executor
 from tamp_mj.layout import CAN_HEIGHT
 from tamp_mj.planners.reference import reference_plan
@@ -85,7 +84,7 @@ class ContactAudit:
     def _inside_footprint(self, data: mujoco.MjData, pad: int, can: str) -> bool:
         low, high = self._box(data, pad)
         centre = data.xpos[self.scene.can_bodies[can]]
-        half = 0.5 * np.array(self.scene.problem.can_sizes[can]) * METRES_PER_UNIT
+        half = 0.5 * np.array(self.scene.problem.can_sizes[can]) * self.scene.layout.scale
         return bool(np.all(low[:2] >= centre[:2] - half) and np.all(high[:2] <= centre[:2] + half))
 
 
@@ -94,15 +93,9 @@ def assert_realised(problem: Problem, plan: Sequence[Action] | None = None) -> E
     plan = reference_plan(problem) if plan is None else plan
     scene = build_scene(problem)
     audit = ContactAudit(scene)
-    executor = Executor(problem, scene=scene, observer=audit)
-    for action in plan:
-        record = executor.step(action)
-        assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"
-        assert record.consistent, [str(m) for m in record.mismatches]
-        assert record.settled, f"step {record.step} {record.action} did not settle"
+    executor = _assert_every_step_mirrored(Executor(problem, scene=scene, observer=audit), plan)
     assert not audit.violations, audit.violations[:5]
-    assert record.goal_reached and len(executor.records) == len(plan)
-    assert executor.read_state().goal_reached()
+    assert len(executor.records) == len(plan)
     return executor
 
 
@@ -110,7 +103,12 @@ def assert_mirrored(problem: Problem, plan: Sequence[Action] | None = None, arm:
     """Executes `plan` (default: the reference plan) with `arm` and asserts every step applied, consistent and
     settled, and the goal reached, predicted and in physics; returns the executor."""
     plan = reference_plan(problem) if plan is None else plan
-    executor = Executor(problem, arm=arm)
+    return _assert_every_step_mirrored(Executor(problem, arm=arm), plan)
+
+
+def _assert_every_step_mirrored(executor: Executor, plan: Sequence[Action]) -> Executor:
+    """Executes `plan` and asserts every step applied, consistent and settled, and the goal reached, predicted
+    and in physics."""
     for action in plan:
         record = executor.step(action)
         assert record.outcome == "applied", f"step {record.step} {record.action}: {record.outcome}"

@@ -22,8 +22,8 @@ from tamp_mj.arms.gantry_layout import (
     make_layout,
     pad_length,
 )
-from tamp_mj.layout import CAN_HEIGHT, LIFT, POST_SIZE, Layout
 from tamp_mj.arms.limits import check_instance
+from tamp_mj.layout import CAN_HEIGHT, LIFT, POST_SIZE, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 

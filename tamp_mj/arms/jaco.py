@@ -31,8 +31,8 @@ from tamp_mj.arms.jaco_layout import (
     pinch_target,
     rail_offset,
 )
-from tamp_mj.layout import CAN_HEIGHT, Layout
 from tamp_mj.arms.limits import check_instance
+from tamp_mj.layout import CAN_HEIGHT, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
 

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tamp_mj.layout import BOARD_THICKNESS, BOTTOM_BOARD_TOP, CAN_HEIGHT, LIFT, Layout
 from tamp_mj.arms.limits import JACO_REACH_FAR, jaco_can_radius, jaco_scale
+from tamp_mj.layout import BOARD_THICKNESS, BOTTOM_BOARD_TOP, CAN_HEIGHT, LIFT, Layout
 from tamp_mj.symbolic_state import SymbolicState
 
 if TYPE_CHECKING:
@@ -33,6 +33,7 @@ CARRY = LIFT
 
 HEADROOM = 0.42
 """Air between a can's top and the board above: the raised hand, the wrist and the arm's slab."""
+
 
 def make_jaco_layout(problem: Problem) -> Layout:
     """Boards HEADROOM apart over the cans' tops, cans inscribed JACO_FINGER_ROOM inside their footprints."""

@@ -9,10 +9,11 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from tamp_mj.abstraction import POSITION_TOLERANCE
 from tamp_mj.arms.base import Primitive, Refusal, Segment
 from tamp_mj.arms.jaco_layout import CARRY, GRASP_HEIGHT, RAISE, carriage_y, held_reach, pinch_target, rail_offset
-from tamp_mj.layout import CAN_HEIGHT, can_position
 from tamp_mj.arms.limits import JACO_CLEARANCE, JACO_REACH_FAR, JACO_REACH_NEAR
+from tamp_mj.layout import CAN_HEIGHT, can_position
 from tamp_mj.symbolic_state import SymbolicState
 
 if TYPE_CHECKING:
@@ -32,8 +33,8 @@ SIDE_CLEAR = 0.22
 """Metres past the rack's side edge to which the hand moves before the lift changes shelf: the elbow,
 up to 0.12 m to the -x side of the hand in the safe position, is then beside the boards, not over them."""
 
-SEEN_LIMIT = 0.05
-"""RDDL units: the largest offset of a can from its predicted place that the hand corrects by what it sees.
+SEEN_LIMIT = 0.5 * POSITION_TOLERANCE
+"""RDDL units (0.05): the largest offset of a can from its predicted place that the hand corrects by what it sees.
 Closing pushes a can about 0.85 mm (0.017 units at 5 cm) towards the carriage and opening gives some of it
 back; aiming each grasp at the can as it stands and each put-down by where it sits in the hand keeps
 those pushes from adding up over regrasps (docs/physics.md). Half of the mirror's POSITION_TOLERANCE: a
