@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+from pyRDDLGym_jax.core.compiler import JaxRDDLCompiler
 
 from tamp_mj.jax_model import Fluents, compile_model
 from tamp_mj.planners.tamp.determinize import MostLikelyOutcome
 from tamp_mj.rl.jax.primitives import PrimitiveTable
-from pyRDDLGym_jax.core.compiler import JaxRDDLCompiler
 
 
 class PossibleOutcome(MostLikelyOutcome, JaxRDDLCompiler):

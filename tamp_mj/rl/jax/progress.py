@@ -30,10 +30,19 @@ import jax.numpy as jnp
 from tamp_mj.jax_model import Fluents
 
 HELD = 0.5
+"""Cans: a can in the hand."""
+
 CARRIED = 0.2
+"""Cans: a held can at a fullest shelf (its working shelf)."""
+
 ENTERED = 0.1
+"""Cans: the arm extended onto the shelf a held can goes to, or onto the shelf of the can to fetch."""
+
 SHELF = 0.2
+"""Cans: a free arm at the shelf of a can to fetch."""
+
 CLOSE = 0.1
+"""Cans: a free arm extended onto the shelf of the can to fetch, its tip at the can; 0 a shelf's diagonal away."""
 
 
 def learner_potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
