@@ -222,7 +222,8 @@ def execute(options: Options, log=print) -> RunResult:
     log(_header())
     episode = run_episode(
         world,
-        lambda state, _: plan_for_arm(planner, problem, options.arm, state, options.seed, options.planner_options, options.seed),
+        lambda state, _: plan_for_arm(planner, problem, options.arm, state, options.seed, options.planner_options,
+                                      noise_seed=options.seed),
         horizon=problem.horizon,
         replan=options.replan,
         stop_at_mismatch=options.stop_at_mismatch,
