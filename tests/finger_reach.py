@@ -16,7 +16,7 @@ from tamp_mj.layout import CAN_HEIGHT, can_position
 
 def finger_reach(radii) -> dict[float, dict[str, list[tuple[float, float, float, float]]]]:
     """For each can radius (m): per grip ('around', 'closed'), each finger's (x0, x1, y0, y1) about the can's
-    axis (m), the bounding box of its meshes' vertices below the can's top plus JACO_CLEARANCE."""
+    axis (m), the bounding box of its meshes' vertices below a height of JACO_CLEARANCE over the can's top."""
     problem = load_problem(0)
     executor = Executor(problem, arm="jaco")
     for action in (A.move(2, 0), A.extend(), A.move(0, 2)):

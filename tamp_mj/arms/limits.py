@@ -81,8 +81,8 @@ FINGER_REACH = (
 )
 """Where the Jaco's three fingers reach at a can's height, by the can's radius (m): one (x0, x1, y0, y1) box
 per finger, in metres about the can's axis, with the fingers opened around the can (FINGER_SLACK off it),
-then closed on it. Each is the bounding box of the finger's collision meshes below the can's top plus
-JACO_CLEARANCE, measured every 5 mm of radius, widened by 0.5 mm and carried in to the can's axis, so that
+then closed on it. Each is the bounding box of the finger's collision meshes below a height of JACO_CLEARANCE
+over the can's top, measured every 5 mm of radius, widened by 0.5 mm and carried in to the can's axis, so that
 interpolating between rows never falls short (tests/finger_reach.py measures them; tests/test_jaco_limits.py
 checks this table against the meshes between its rows): the thumb on +x, a finger on -x, and a third finger
 behind the can, whose tip closes past a can of under 2 cm radius without touching it."""
@@ -141,7 +141,7 @@ class JacoLimits:
 
     def step_violation(self, problem: Problem, before: SymbolicState, after: SymbolicState) -> Violation | None:
         """The fingers around the can the step grasps, holds or lets go of, swept as the Jaco moves it (along x,
-        then along y), must stay off every other can's footprint on the shelves the step works at."""
+        then along y), must keep JACO_CLEARANCE off every other can's cylinder on the shelves the step works at."""
         can = before.held_can or after.held_can
         if can is None:
             return None
