@@ -27,8 +27,8 @@ SEEDS = 2**32
 def check_plan(problem: Problem, plan: Sequence[Action], arm: str, seed: int = 0, start: SymbolicState | None = None) -> None:
     """Raises PreconditionError naming the first step, its action, the fluent it breaks and the reason if `arm`
     cannot realise it; the domain predicts the steps from `start` (the instance's initial state if None) with
-    `seed`'s noise, as the executor does. The check ends at a step pyRDDLGym rejects: that is no limit of the
-    arm's, and the executor reports it when it comes to it."""
+    `seed`'s noise, as the executor does. The check ends at a step the domain rejects (a malformed action, or
+    one pyRDDLGym refuses): that is no limit of the arm's, and the executor reports it when it comes to it."""
     limits = limits_of(arm)
     simulator = Simulator(problem, seed=seed)
     if start is not None:
