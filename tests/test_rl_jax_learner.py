@@ -20,6 +20,7 @@ from tamp_mj.rl.jax.progress import learner_potential
 from tamp_mj.rl.jax.task import LearningTask
 from tamp_mj.rl.train import make_env
 from tamp_mj.simulator import Simulator
+from tamp_mj.symbolic_state import SymbolicState
 
 
 @pytest.fixture(autouse=True)
@@ -50,6 +51,12 @@ def walk(task, plan, extra_random: int, seed: int = 0):
     return states
 
 
+def symbolic_of(state, problem):
+    """The SymbolicState of a functional state's fluents."""
+    fluents = {name: np.asarray(value) for name, value in state.items()}
+    return SymbolicState.from_fluents(fluents, problem.shelves, problem.cans)
+
+
 def test_the_mask_allows_exactly_the_primitives_whose_preconditions_pyrddlgym_finds_true():
     problem = load_problem(1)
     task = task_of(1)
@@ -59,7 +66,7 @@ def test_the_mask_allows_exactly_the_primitives_whose_preconditions_pyrddlgym_fi
     mask_of = jax.jit(lambda fluents: task.observation.mask(fluents, task.params(0).non_fluents))
     checked = 0
     for state in states:
-        symbolic = task_state_symbolic(task, state, problem)
+        symbolic = symbolic_of(state, problem)
         mask = np.asarray(mask_of(state))
         for primitive, allowed in zip(task.table.primitives, mask):
             simulator.set_state(symbolic)
@@ -74,13 +81,6 @@ def test_the_mask_allows_exactly_the_primitives_whose_preconditions_pyrddlgym_fi
     start = np.asarray(mask_of(states[0]))
     assert [describe(p) for p, m in zip(task.table.primitives, start) if m] == [
         "extend-to-shelf", "change-shelf(s1, s2)", "move(1, 0)", "move(2, 0)", "move(4, 0)"]
-
-
-def task_state_symbolic(task, state, problem):
-    from tamp_mj.symbolic_state import SymbolicState
-
-    fluents = {name: np.asarray(value) for name, value in state.items()}
-    return SymbolicState.from_fluents(fluents, problem.shelves, problem.cans)
 
 
 def test_in_the_stochastic_domain_the_mask_is_the_intended_step_s_so_a_pick_up_at_one_unit_stays_available():
