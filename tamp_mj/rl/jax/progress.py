@@ -53,6 +53,7 @@ def learner_potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
     fullest = counts == most
     working = state["working-shelf"]
     held = jnp.any(state["holding"])
+    # The domain's own safe-position test, negated: the tip is at SAFE_POSITION_Y or on a shelf (MIN_Y and beyond).
     entered = ~(state["y_position_a"] < 0.5 * (nf["MIN_Y"] + nf["SAFE_POSITION_Y"]))
     at_fullest = jnp.any(fullest & working)
     carrying = HELD + (CARRIED + ENTERED * entered) * at_fullest
