@@ -17,8 +17,9 @@ from tamp_mj.symbolic_state import SymbolicState
 
 PLAN_ATTEMPTS = 4
 """How many seeds a planner is given for a plan the arm can realise. The planners know the domain, not the arm's
-body: measured on the paper's four instances with the Jaco, one `jaxplan` plan in four or five is refused
-(a can carried within the fingers' reach of another), and the next seed's plan is realised."""
+body: measured on the paper's four instances with the Jaco, one `jaxplan` plan in four or five was refused
+(a can carried within the fingers' reach of another), and the next seed's plan realised; since the search's
+spreading attempts, instance 3's plans are refused for 7 of seeds 0 to 7 (docs/physics.md)."""
 
 SEEDS = 2**32
 """Planner seeds wrap around here: JAX's random keys take 32-bit seeds."""
