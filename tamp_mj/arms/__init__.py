@@ -9,7 +9,7 @@ ARMS = ("gantry", "jaco")
 
 DEFAULT_ARM = "gantry"
 """The arm a scene, an executor and the physics environment get unless told otherwise: the gantry, whose geometry
-is the domain's own and whose plan steps cost less than half the Jaco's wall time (benchmarks/physics_arms.py)."""
+is the domain's own and whose plans take about half the Jaco's wall time (0.51 of it cold, benchmarks/physics_arms.py)."""
 
 RUN_ARM = "jaco"
 """The arm `python -m tamp_mj.run` executes plans with unless told otherwise: the real arm."""
