@@ -170,7 +170,7 @@ class GantryRig:
     def motion(self, primitive: Primitive, before: SymbolicState, after: SymbolicState, ctrl: np.ndarray,
                data: mujoco.MjData) -> Sequence[Segment] | Refusal:
         """Every step is a path of set-points: the gantry reaches whatever the domain allows. It aims by the
-        predicted state alone and ignores `data`: a regrasp moves a can 0.03 mm (benchmarks/regrasp_drift.py)."""
+        predicted state alone and ignores `data`: a can it regrasps drifts 0.03 mm per cycle (benchmarks/regrasp_drift.py)."""
         start = self._targets(ctrl)
         layout, kind, can = self.layout, primitive.kind, primitive.can
         if kind == "hold":
