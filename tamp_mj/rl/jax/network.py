@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 
 
-MASKED = -1e9
+MASKED_LOGIT = -1e9
 """The logit of a masked primitive: no probability, and no NaN if every primitive were masked."""
 
 
@@ -36,6 +36,6 @@ class ActorCritic(nn.Module):
             v = nn.tanh(nn.Dense(width, kernel_init=init)(v))
         logits = nn.Dense(self.actions, kernel_init=nn.initializers.orthogonal(0.01))(pi)
         if self.masked:
-            logits = jnp.where(obs[..., -self.actions:] > 0.5, logits, MASKED)
+            logits = jnp.where(obs[..., -self.actions:] > 0.5, logits, MASKED_LOGIT)
         value = nn.Dense(1, kernel_init=nn.initializers.orthogonal(1.0))(v)
         return logits, value[..., 0]
