@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from tamp_mj import actions as A
@@ -10,14 +9,14 @@ from tamp_mj import load_problem
 from tamp_mj.arms.jaco import ARM_JOINTS, GRIP_CLOSED, SQUEEZE
 from tamp_mj.arms.jaco_layout import GRASP_HEIGHT, rail_offset
 from tamp_mj.arms.jaco_motion import FINGER_SLACK
+from tamp_mj.arms.limits import JACO_CLEARANCE
 from tamp_mj.executor import Executor
 from tamp_mj.layout import CAN_HEIGHT, can_position
-from tamp_mj.arms.limits import JACO_CLEARANCE
 
 
 def finger_reach(radii) -> dict[float, dict[str, list[tuple[float, float, float, float]]]]:
     """For each can radius (m): per grip ('around', 'closed'), each finger's (x0, x1, y0, y1) about the can's
-    axis (m), the bounding box of its meshes' vertices below the can's top plus JACO_CLEARANCE."""
+    axis (m), the bounding box of its meshes' vertices below a height of JACO_CLEARANCE over the can's top."""
     problem = load_problem(0)
     executor = Executor(problem, arm="jaco")
     for action in (A.move(2, 0), A.extend(), A.move(0, 2)):

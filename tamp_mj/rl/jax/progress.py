@@ -30,10 +30,19 @@ import jax.numpy as jnp
 from tamp_mj.jax_model import Fluents
 
 HELD = 0.5
+"""Cans: a can in the hand."""
+
 CARRIED = 0.2
+"""Cans: a held can at a fullest shelf (its working shelf)."""
+
 ENTERED = 0.1
+"""Cans: the arm extended onto the shelf a held can goes to, or onto the shelf of the can to fetch."""
+
 SHELF = 0.2
+"""Cans: a free arm at the shelf of a can to fetch."""
+
 CLOSE = 0.1
+"""Cans: a free arm extended onto the shelf of the can to fetch, its tip at the can; 0 a shelf's diagonal away."""
 
 
 def learner_potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
@@ -44,6 +53,7 @@ def learner_potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
     fullest = counts == most
     working = state["working-shelf"]
     held = jnp.any(state["holding"])
+    # The domain's own safe-position test, negated: the tip is at SAFE_POSITION_Y or on a shelf (MIN_Y and beyond).
     entered = ~(state["y_position_a"] < 0.5 * (nf["MIN_Y"] + nf["SAFE_POSITION_Y"]))
     at_fullest = jnp.any(fullest & working)
     carrying = HELD + (CARRIED + ENTERED * entered) * at_fullest
