@@ -4,7 +4,8 @@
 
 Classes: `test` (the 11 x 11 test domain, tamp_mj.rddl_files.TEST_DOMAIN), `concurrent`
 (the paper's instances 0-3 in domain_concurrent.rddl), `stochastic` (instances 0-3 in the
-stochastic domain, one open-loop plan each). One process; the first plan of each class
+stochastic domain, one open-loop plan each; there the whole-plan JaxPlan stage, a gradient of its
+own, runs after the search). One process; the first plan of each class
 pays for its compiles, so the table gives the seconds with and without it. The sequential
 classes of can_storage are measured by tamp_vs_reference.py (its gradient column).
 KEY=VALUE pairs are jaxplan options.
@@ -40,7 +41,7 @@ def tasks(name: str) -> list[Task]:
 
 def row(name: str, options: dict) -> str:
     """One class planned task by task: solved, final moves by origin, gradient seconds against planning seconds."""
-    solved, origins, spent, found, total, first = 0, {}, 0.0, 0, 0.0, None
+    solved, origins, spent, found, total, first, whole = 0, {}, 0.0, 0, 0.0, None, 0.0
     for task in tasks(name):
         started = time.perf_counter()
         info = plan_task(task, None, 0, options).info
@@ -51,10 +52,12 @@ def row(name: str, options: dict) -> str:
             origins[origin] = origins.get(origin, 0) + count
         gradient = gradient_spent(info)
         spent, found, total = spent + gradient["seconds"], found + gradient["found"], total + seconds
+        stage = info.get("jaxplan", {})
+        whole += stage.get("seconds", 0.0) + stage.get("compile_seconds", 0.0)
     count = len(tasks(name))
     shown = ", ".join(f"{k} {v}" for k, v in sorted(origins.items())) or "none"
     return (f"| {name} | {solved}/{count} | {shown} | {found} | {spent:.1f} of {total:.1f} ({100 * spent / total:.0f} %) "
-            f"| {first:.1f} |")
+            f"| {whole:.1f} | {first:.1f} |")
 
 
 def main() -> None:
@@ -64,8 +67,8 @@ def main() -> None:
     args = parser.parse_args()
     options = {"progress": False, **dict(pair.split("=", 1) for pair in args.options)}
     print("| class | solved | final moves by origin | moves the gradient found in the search "
-          "| gradient s of planning s | first plan s (compiles) |")
-    print("|---|---|---|---|---|---|")
+          "| gradient s of planning s | whole-plan JaxPlan s (compiles included) | first plan s (compiles) |")
+    print("|---|---|---|---|---|---|---|")
     for name in args.classes.split(","):
         if name not in CLASSES:
             sys.exit(f"error: classes: unknown class {name!r}; choose from {', '.join(CLASSES)}")
