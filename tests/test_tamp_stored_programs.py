@@ -39,17 +39,36 @@ def test_a_stored_program_is_compiled_once_and_a_new_one_with_its_key_loads_it_w
     assert again.compiled == 1 and len(list(programs_dir().glob("scaled-*.bin"))) == 2
 
 
-def test_a_damaged_stored_program_is_compiled_afresh_and_filed_again(tmp_path, monkeypatch):
-    monkeypatch.setenv("TAMP_MJ_JAX_CACHE", str(tmp_path))
+_DAMAGED_CHILD = textwrap.dedent("""
+    import uuid
+    import jax.numpy as jnp
+    import numpy as np
+    from tamp_mj.planners.tamp.stored_program import StoredProgram, programs_dir
+
+    def scaled(x, factor):
+        return jnp.sin(x) * factor
+
     key = (uuid.uuid4().hex,)
     x = np.arange(5, dtype=np.float32)
-    expected = np.asarray(StoredProgram("scaled", _scaled, key)(x, np.float32(3.0)))
+    expected = np.asarray(StoredProgram("scaled", scaled, key)(x, np.float32(3.0)))
     (path,) = programs_dir().glob("scaled-*.bin")
     path.write_bytes(b"not a program")
-    program = StoredProgram("scaled", _scaled, key)
+    program = StoredProgram("scaled", scaled, key)
     assert np.array_equal(np.asarray(program(x, np.float32(3.0))), expected)
     assert (program.compiled, program.loaded) == (1, 0)
     assert path.read_bytes() != b"not a program"
+    print("ok")
+""")
+
+
+def test_a_damaged_stored_program_is_compiled_afresh_and_filed_again(tmp_path):
+    # In a process of its own: where an earlier test has turned JAX's persistent cache on, the
+    # afresh compile is JAX's cached binary, which is not filed again (see stored_program._store).
+    env = {**os.environ, "TAMP_MJ_JAX_CACHE": str(tmp_path), "PYTHONPATH": str(ROOT)}
+    done = subprocess.run([sys.executable, "-c", _DAMAGED_CHILD], capture_output=True, text=True, cwd=ROOT, env=env,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "ok"
 
 
 _CHILD = textwrap.dedent("""

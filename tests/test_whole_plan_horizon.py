@@ -25,8 +25,10 @@ def test_with_nothing_compiled_a_plan_gets_its_power_of_two_bucket_capped_at_the
 
 def test_a_shorter_plan_reuses_the_shortest_longer_horizon_already_compiled_for_the_task():
     task = _task()
-    compiled.cached(_key(task, 64, *SETTINGS), object)
-    compiled.cached(_key(task, 128, *SETTINGS), object)
+    # Entered as built, without compiled.cached: that would turn JAX's persistent cache on for the
+    # rest of this process, which the stored-program tests must see off.
+    for horizon in (64, 128):
+        compiled._cache[_key(task, horizon, *SETTINGS)] = object()
     try:
         assert rollout_horizon(task, 10, *SETTINGS) == 64
         assert rollout_horizon(task, 40, *SETTINGS) == 64
