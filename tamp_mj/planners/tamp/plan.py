@@ -80,9 +80,26 @@ def arrays(dynamics: Dynamics, steps: list[Step]) -> tuple[np.ndarray, dict[str,
 
 def after(dynamics: Dynamics, state: State, step: Step) -> State:
     """The exact (determinized) state after one step from `state`."""
-    moves, booleans = arrays(dynamics, [step])
-    nxt, _ = dynamics.step(batch_states([state], dynamics.task.state_names, 1), moves, booleans)
-    return state_row(nxt, 0)
+    return afters(dynamics, [state], [step])[0]
+
+
+def afters(dynamics: Dynamics, states: list[State], steps: list[Step]) -> list[State]:
+    """The exact state after each step from its own state, all in one batch (a program call costs the same for 1 row or 1024)."""
+    moves, booleans = arrays(dynamics, steps)
+    nxt, _ = dynamics.step(batch_states(states, dynamics.task.state_names, len(states)), moves, booleans)
+    return [state_row(nxt, i) for i in range(len(states))]
+
+
+def trajectory(dynamics: Dynamics, start: State, steps: list[Step]) -> tuple[list[State], int | None]:
+    """The exact states a plan visits (start first, one per step) and the step at which it first earned reward."""
+    states, goal = [start], None
+    for t, step in enumerate(steps):
+        moves, booleans = arrays(dynamics, [step])
+        nxt, reward = dynamics.step(batch_states([states[-1]], dynamics.task.state_names, 1), moves, booleans)
+        states.append(state_row(nxt, 0))
+        if goal is None and reward[0] > 0:
+            goal = t + 1
+    return states, goal
 
 
 def same_state(task: Task, a: State, b: State) -> bool:

@@ -15,7 +15,7 @@ from tamp_mj.planners.tamp.compiled import batch_states, cached, files_key, is_c
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.exact_check import judge
 from tamp_mj.planners.tamp.options import OPTIONS, TampOptions
-from tamp_mj.planners.tamp.plan import Step, rollout, same_state
+from tamp_mj.planners.tamp.plan import Step, rollout, same_state, trajectory
 from tamp_mj.planners.tamp.postprocess import merge_concurrent, shorten, tidy_moves
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
@@ -155,11 +155,11 @@ def _reuse(dynamics: Dynamics, start: State, opts: TampOptions) -> list[Step] | 
 def _result(task: Task, dynamics: Dynamics, start: State, steps: list[Step], seed: int, started: float,
             info: dict[str, Any], merge: bool = False) -> PlanResult:
     """The plan cut at its goal, merged where the domain allows, judged in pyRDDLGym, and remembered for reuse."""
-    reached = rollout(dynamics, start, [steps]).goal_step[0]
+    visited, reached = trajectory(dynamics, start, steps)
     if reached is not None:
-        steps = steps[:reached]
+        steps, visited = steps[:reached], visited[:reached + 1]
     if merge:
-        merged = merge_concurrent(dynamics, start, steps)
+        merged = merge_concurrent(dynamics, start, steps, visited)
         info["merged_steps"] = len(steps) - len(merged)
         steps = merged
     _last_plans[task_key(task)] = list(steps)

@@ -5,32 +5,64 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step, after, rollout, same_state
+from tamp_mj.planners.tamp.plan import Step, after, afters, rollout, same_state, trajectory
 from tamp_mj.planners.tamp.task import State
+
+
+# A move with up to this many nonzero components has every zeroing of them checked in one batch (2**k rows);
+# one with more is checked component by component.
+_ZEROED_AT_ONCE = 6
 
 
 def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
     """Zeroes every move component the exact model ignores (a blocked axis), and drops steps that do nothing.
 
     Cutting a detour can leave a step whose action no longer applies where it now stands.
+    Neither a dropped step nor a zeroed component changes where the plan goes, so every
+    step starts where the untidied plan puts it: one exact rollout and one batch of the
+    zeroed variants replace a program call per step and component.
     """
     task = dynamics.task
-    tidied, state = [], start
-    for step in steps:
-        outcome = after(dynamics, state, step)
+    states, _ = trajectory(dynamics, start, steps)
+    variants: dict[tuple[int, frozenset], State] = {}
+    rows: list[tuple[tuple[int, frozenset], State, Step]] = []
+    for k, step in enumerate(steps):
+        if not (step.is_move and step.move is not None):
+            continue
+        dims = np.flatnonzero(step.move)
+        if len(dims) > _ZEROED_AT_ONCE:
+            continue
+        for mask in range(1, 2 ** len(dims)):
+            zeroed = frozenset(int(d) for i, d in enumerate(dims) if mask >> i & 1)
+            rows.append(((k, zeroed), states[k], Step(_zero(step.move, zeroed))))
+    if rows:
+        variants = dict(zip((key for key, _, _ in rows), afters(dynamics, [r[1] for r in rows], [r[2] for r in rows])))
+    tidied = []
+    for k, step in enumerate(steps):
+        state, outcome = states[k], states[k + 1]
         if same_state(task, outcome, state):
             continue
         if step.is_move:
             if step.move is None:
                 continue
-            for d in np.flatnonzero(step.move):
-                zeroed = step.move.copy()
-                zeroed[d] = 0.0
-                if same_state(task, after(dynamics, state, Step(zeroed)), outcome):
-                    step = Step(zeroed, origin=step.origin)
+            original, zeroed = step.move, frozenset()
+            for d in np.flatnonzero(original):
+                trial = zeroed | {int(d)}
+                moved = variants.get((k, trial))
+                if moved is None:
+                    moved = after(dynamics, state, Step(_zero(original, trial)))
+                if same_state(task, moved, outcome):
+                    zeroed = trial
+                    step = Step(_zero(original, zeroed), origin=step.origin)
         tidied.append(step)
-        state = outcome
     return tidied
+
+
+def _zero(move: np.ndarray, dims: frozenset) -> np.ndarray:
+    """`move` with the components `dims` set to zero."""
+    zeroed = move.copy()
+    zeroed[sorted(dims)] = 0.0
+    return zeroed
 
 
 def shorten(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) -> list[tuple[Step, ...]]:
@@ -48,27 +80,35 @@ def shorten(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) ->
     return macros
 
 
-def merge_concurrent(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
+def merge_concurrent(dynamics: Dynamics, start: State, steps: list[Step],
+                     visited: list[State] | None = None) -> list[Step]:
     """Merges each step into the one before it wherever one step of both gives the exact outcome of the two in turn.
 
     In a domain that makes concurrent actions a no-op nothing merges; in one that allows
-    them, plans get shorter.
+    them, plans get shorter. A merge keeps the plan's states, so every check starts from a
+    state of the unmerged plan (`visited`, its trajectory, computed if not given); the
+    merges of adjacent original steps are checked in one batch, chained merges one by one.
     """
     if len(steps) < 2:
         return list(steps)
     task = dynamics.task
+    states = visited if visited is not None else trajectory(dynamics, start, steps)[0]
+    pairs = [(i, _combined(steps[i - 1], steps[i])) for i in range(1, len(steps))]
+    pairs = [(i, combined) for i, combined in pairs if combined is not None]
+    outcomes = dict(zip((i for i, _ in pairs), afters(dynamics, [states[i - 1] for i, _ in pairs],
+                                                      [c for _, c in pairs]))) if pairs else {}
     merged: list[Step] = [steps[0]]
-    before = start
+    first = 0  # where the last merged step starts, as an index into the trajectory
     for index in range(1, len(steps)):
         last, step = merged[-1], steps[index]
         combined = _combined(last, step)
         if combined is not None:
-            after_both = after(dynamics, after(dynamics, before, last), step)
-            after_one = after(dynamics, before, combined)
-            if same_state(task, after_one, after_both) and not same_state(task, after_one, before):
+            before = states[first]
+            after_one = outcomes[index] if first == index - 1 else after(dynamics, before, combined)
+            if same_state(task, after_one, states[index + 1]) and not same_state(task, after_one, before):
                 merged[-1] = combined
                 continue
-        before = after(dynamics, before, last)
+        first = index
         merged.append(step)
     return merged
 
