@@ -1,0 +1,74 @@
+"""The passes over a found plan: tidying keeps only what changes the outcome, merging chains steps that commute."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tamp_mj import load_problem
+from tamp_mj.planners.tamp.compiled import cached, task_key
+from tamp_mj.planners.tamp.dynamics import Dynamics
+from tamp_mj.planners.tamp.plan import Step, after, same_state, trajectory
+from tamp_mj.planners.tamp.planner import _last_plans, plan_task
+from tamp_mj.planners.tamp.postprocess import merge_concurrent, tidy_moves
+from tamp_mj.planners.tamp.task import Task
+
+LIGHTS_DOMAIN = """
+domain lights4 {
+    requirements = { reward-deterministic };
+    types { light : object; };
+    pvariables {
+        on(light)   : { state-fluent, bool, default = false };
+        flip(light) : { action-fluent, bool, default = false };
+    };
+    cpfs { on'(?l) = if (flip(?l)) then ~on(?l) else on(?l); };
+    reward = if (forall_{?l : light} [on'(?l)]) then 1.0 else 0.0;
+}
+"""
+
+LIGHTS_INSTANCE = """
+non-fluents lights4_nf { domain = lights4; objects { light : {a, b, c, d}; }; }
+instance lights4_inst {
+    domain = lights4; non-fluents = lights4_nf;
+    init-state { on(a) = true; };
+    max-nondef-actions = pos-inf; horizon = 10; discount = 1.0;
+}
+"""
+
+
+def _dynamics(task: Task) -> Dynamics:
+    return cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
+
+
+def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):
+    (tmp_path / "lights4.rddl").write_text(LIGHTS_DOMAIN)
+    (tmp_path / "lights4_inst.rddl").write_text(LIGHTS_INSTANCE)
+    task = Task.load(tmp_path / "lights4.rddl", tmp_path / "lights4_inst.rddl")
+    dynamics = _dynamics(task)
+    flips = {b.grounded: b for b in task.booleans}
+    steps = [Step(booleans=(flips[f"flip___{name}"],)) for name in "bcd"]
+    merged = merge_concurrent(dynamics, task.initial, steps)
+    assert len(merged) == 1 and sorted(b.grounded for b in merged[0].booleans) == ["flip___b", "flip___c", "flip___d"]
+    # Two flips of b cannot merge (one action set twice): the first two stay apart, the third chains with c and d.
+    twice = [steps[0], steps[0], *steps]
+    assert len(merge_concurrent(dynamics, task.initial, twice)) == 3
+    states, goal = trajectory(dynamics, task.initial, steps)
+    assert goal == 3 and same_state(task, states[-1], trajectory(dynamics, task.initial, merged)[0][-1])
+
+
+def test_tidying_a_found_plan_drops_inserted_no_ops_and_keeps_only_move_components_that_change_the_outcome():
+    problem = load_problem(2)
+    task = Task.from_model(problem.model, problem.domain_path, problem.instance_path)
+    result = plan_task(task, None, 0, {"progress": False, "samples": 32})
+    assert result.info["judged"]["success"]
+    dynamics = _dynamics(task)
+    steps = _last_plans[task_key(task)]
+    padded = [Step(np.zeros(dynamics.dims))] + [s for step in steps for s in (step, Step(np.zeros(dynamics.dims)))]
+    tidied = tidy_moves(dynamics, task.initial, padded)
+    assert len(tidied) == len(steps)
+    states, _ = trajectory(dynamics, task.initial, tidied)
+    for k, step in enumerate(tidied):
+        assert not same_state(task, states[k + 1], states[k])
+        for d in np.flatnonzero(step.move) if step.is_move else ():
+            zeroed = step.move.copy()
+            zeroed[d] = 0.0
+            assert not same_state(task, after(dynamics, states[k], Step(zeroed)), states[k + 1])
