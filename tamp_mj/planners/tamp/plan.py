@@ -55,14 +55,22 @@ def rollout(dynamics: Dynamics, start: State, plans: list[list[Step]]) -> Rollou
     task = dynamics.task
     count = len(plans)
     states = batch_states([start], task.state_names, count)
-    goal: list[int | None] = [None] * count
-    for t in range(max((len(p) for p in plans), default=0)):
-        moves, booleans = arrays(dynamics, [p[t] if t < len(p) else Step() for p in plans])
-        states, reward = dynamics.step(states, moves, booleans)
-        for i in range(count):
-            if goal[i] is None and t < len(plans[i]) and reward[i] > 0:
-                goal[i] = t + 1
-    return Rollout(goal, [state_row(states, i) for i in range(count)])
+    lengths = np.array([len(p) for p in plans], dtype=int)
+    horizon = int(lengths.max(initial=0))
+    # Every plan's steps as arrays once, padded with empty steps: a step of the batch is a slice, not a Python loop.
+    moves = np.zeros((count, horizon, dynamics.dims))
+    booleans = {n: np.zeros((count, horizon) + task.action_shape(n), bool) for n in dynamics.boolean_names}
+    for i, plan in enumerate(plans):
+        for t, step in enumerate(plan):
+            if step.move is not None:
+                moves[i, t] = step.move
+            for b in step.booleans:
+                booleans[b.name][(i, t) + b.index] = True
+    goal = np.zeros(count, dtype=int)  # 0: not yet
+    for t in range(horizon):
+        states, reward = dynamics.step(states, moves[:, t], {n: v[:, t] for n, v in booleans.items()})
+        goal[(goal == 0) & (t < lengths) & (np.asarray(reward) > 0)] = t + 1
+    return Rollout([int(g) if g else None for g in goal], [state_row(states, i) for i in range(count)])
 
 
 def arrays(dynamics: Dynamics, steps: list[Step]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
