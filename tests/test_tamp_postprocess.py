@@ -7,9 +7,9 @@ import numpy as np
 from tamp_mj import load_problem
 from tamp_mj.planners.tamp.compiled import cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step, after, same_state, trajectory
+from tamp_mj.planners.tamp.plan import Step, after, rollout, same_state, trajectory
 from tamp_mj.planners.tamp.planner import _last_plans, plan_task
-from tamp_mj.planners.tamp.postprocess import merge_concurrent, tidy_moves
+from tamp_mj.planners.tamp.postprocess import _reaches_without, merge_concurrent, shorten, tidy_moves
 from tamp_mj.planners.tamp.task import Task
 
 LIGHTS_DOMAIN = """
@@ -39,10 +39,28 @@ def _dynamics(task: Task) -> Dynamics:
     return cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
 
 
-def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):
+def _lights(tmp_path) -> Task:
     (tmp_path / "lights4.rddl").write_text(LIGHTS_DOMAIN)
     (tmp_path / "lights4_inst.rddl").write_text(LIGHTS_INSTANCE)
-    task = Task.load(tmp_path / "lights4.rddl", tmp_path / "lights4_inst.rddl")
+    return Task.load(tmp_path / "lights4.rddl", tmp_path / "lights4_inst.rddl")
+
+
+def test_cutting_detours_branches_off_the_plan_with_the_verdicts_of_whole_rollouts_and_drops_a_flip_and_its_undoing(tmp_path):
+    task = _lights(tmp_path)
+    dynamics = _dynamics(task)
+    flip = {b.grounded: b for b in task.booleans}
+    b, c, d = (Step(booleans=(flip[f"flip___{name}"],)) for name in "bcd")
+    macros = [(b,), (c, c), (d,), (b, b), (c,)]  # reaches the goal at its last step; (c, c) and (b, b) undo themselves
+    candidates = [(i, j) for i in range(len(macros)) for j in range(i + 1, len(macros) + 1) if j - i < len(macros)]
+    plans = [[s for m in macros[:i] + macros[j:] for s in m] for i, j in candidates]
+    expected = [g is not None for g in rollout(dynamics, task.initial, plans).goal_step]
+    assert list(_reaches_without(dynamics, task.initial, macros, candidates)) == expected
+    assert 0 < sum(expected) < len(expected)
+    assert shorten(dynamics, task.initial, macros) == [(b,), (d,), (c,)]
+
+
+def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):
+    task = _lights(tmp_path)
     dynamics = _dynamics(task)
     flips = {b.grounded: b for b in task.booleans}
     steps = [Step(booleans=(flips[f"flip___{name}"],)) for name in "bcd"]

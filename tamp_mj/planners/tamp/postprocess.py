@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from tamp_mj.planners.tamp.compiled import batch_states
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step, after, afters, rollout, same_state, trajectory
+from tamp_mj.planners.tamp.plan import Step, after, afters, arrays, same_state, trajectory
 from tamp_mj.planners.tamp.task import State
 
 
@@ -69,15 +70,61 @@ def shorten(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) ->
     """Removes runs of macro steps (detours) as long as the plan still earns its reward; the shortest such plan wins."""
     while len(macros) > 1:
         candidates = [(i, j) for i in range(len(macros)) for j in range(i + 1, len(macros) + 1) if j - i < len(macros)]
-        plans = [[s for m in macros[:i] + macros[j:] for s in m] for i, j in candidates]
-        reached = rollout(dynamics, start, plans).goal_step
-        working = [(len(plans[k]), k) for k in range(len(candidates)) if reached[k] is not None]
+        reached = _reaches_without(dynamics, start, macros, candidates)
+        working = [(sum(len(m) for m in macros[:i] + macros[j:]), k) for k, (i, j) in enumerate(candidates) if reached[k]]
         if not working:
             return macros
         _, best = min(working)
         i, j = candidates[best]
         macros = macros[:i] + macros[j:]
     return macros
+
+
+def _reaches_without(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]],
+                     candidates: list[tuple[int, int]]) -> np.ndarray:
+    """Whether the plan without macros i..j-1 still earns the reward, for each (i, j) in `candidates`.
+
+    A candidate runs the plan's own steps up to macro i: it branches off the plan's row when
+    the plan gets there and runs only the rest, and leaves the batch once it has earned the
+    reward or run out of steps. The same verdicts as rolling out every whole candidate plan,
+    in fewer and smaller batches.
+    """
+    task = dynamics.task
+    steps = [s for m in macros for s in m]
+    moves, booleans = arrays(dynamics, steps)
+    bounds = np.cumsum([0] + [len(m) for m in macros])
+    begin = np.array([bounds[i] for i, _ in candidates], dtype=int)
+    offset = np.array([bounds[j] - bounds[i] for i, j in candidates], dtype=int)  # a candidate's step t is the plan's t + offset
+    end = len(steps) - offset  # a candidate's length
+    reached = np.zeros(len(candidates), bool)
+    plan_state = batch_states([start], task.state_names, 1)
+    plan_reached = False
+    active = np.zeros(0, dtype=int)
+    states = {n: v[:0] for n, v in plan_state.items()}
+    last_branch = int(begin.max(initial=0))
+    for t in range(int(end.max(initial=0))):
+        spawned = np.flatnonzero(begin == t)
+        if plan_reached:
+            reached[spawned] = True
+        else:
+            spawned = spawned[end[spawned] > t]
+            active = np.concatenate([active, spawned])
+            states = {n: np.concatenate([states[n], np.repeat(plan_state[n], len(spawned), axis=0)]) for n in states}
+        plan_row = t < last_branch
+        if not plan_row and not len(active):
+            break
+        index = np.concatenate([[t] if plan_row else [], t + offset[active]]).astype(int)
+        batch = {n: np.concatenate([plan_state[n], states[n]]) if plan_row else states[n] for n in states}
+        nxt, reward = dynamics.step(batch, moves[index], {n: v[index] for n, v in booleans.items()})
+        reward = np.asarray(reward) > 0
+        if plan_row:
+            plan_reached = plan_reached or bool(reward[0])
+            plan_state = {n: v[:1] for n, v in nxt.items()}
+            nxt, reward = {n: v[1:] for n, v in nxt.items()}, reward[1:]
+        reached[active[reward]] = True
+        going = ~reward & (t + 1 < end[active])
+        active, states = active[going], {n: v[going] for n, v in nxt.items()}
+    return reached
 
 
 def merge_concurrent(dynamics: Dynamics, start: State, steps: list[Step],
