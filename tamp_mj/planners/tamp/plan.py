@@ -55,14 +55,22 @@ def rollout(dynamics: Dynamics, start: State, plans: list[list[Step]]) -> Rollou
     task = dynamics.task
     count = len(plans)
     states = batch_states([start], task.state_names, count)
-    goal: list[int | None] = [None] * count
-    for t in range(max((len(p) for p in plans), default=0)):
-        moves, booleans = arrays(dynamics, [p[t] if t < len(p) else Step() for p in plans])
-        states, reward = dynamics.step(states, moves, booleans)
-        for i in range(count):
-            if goal[i] is None and t < len(plans[i]) and reward[i] > 0:
-                goal[i] = t + 1
-    return Rollout(goal, [state_row(states, i) for i in range(count)])
+    lengths = np.array([len(p) for p in plans], dtype=int)
+    horizon = int(lengths.max(initial=0))
+    # Every plan's steps as arrays once, padded with empty steps: a step of the batch is a slice, not a Python loop.
+    moves = np.zeros((count, horizon, dynamics.dims))
+    booleans = {n: np.zeros((count, horizon) + task.action_shape(n), bool) for n in dynamics.boolean_names}
+    for i, plan in enumerate(plans):
+        for t, step in enumerate(plan):
+            if step.move is not None:
+                moves[i, t] = step.move
+            for b in step.booleans:
+                booleans[b.name][(i, t) + b.index] = True
+    goal = np.zeros(count, dtype=int)  # 0: not yet
+    for t in range(horizon):
+        states, reward = dynamics.step(states, moves[:, t], {n: v[:, t] for n, v in booleans.items()})
+        goal[(goal == 0) & (t < lengths) & (np.asarray(reward) > 0)] = t + 1
+    return Rollout([int(g) if g else None for g in goal], [state_row(states, i) for i in range(count)])
 
 
 def arrays(dynamics: Dynamics, steps: list[Step]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -80,9 +88,26 @@ def arrays(dynamics: Dynamics, steps: list[Step]) -> tuple[np.ndarray, dict[str,
 
 def after(dynamics: Dynamics, state: State, step: Step) -> State:
     """The exact (determinized) state after one step from `state`."""
-    moves, booleans = arrays(dynamics, [step])
-    nxt, _ = dynamics.step(batch_states([state], dynamics.task.state_names, 1), moves, booleans)
-    return state_row(nxt, 0)
+    return afters(dynamics, [state], [step])[0]
+
+
+def afters(dynamics: Dynamics, states: list[State], steps: list[Step]) -> list[State]:
+    """The exact state after each step from its own state, all in one batch (a program call costs the same for 1 row or 1024)."""
+    moves, booleans = arrays(dynamics, steps)
+    nxt, _ = dynamics.step(batch_states(states, dynamics.task.state_names, len(states)), moves, booleans)
+    return [state_row(nxt, i) for i in range(len(states))]
+
+
+def trajectory(dynamics: Dynamics, start: State, steps: list[Step]) -> tuple[list[State], int | None]:
+    """The exact states a plan visits (start first, one per step) and the step at which it first earned reward."""
+    states, goal = [start], None
+    for t, step in enumerate(steps):
+        moves, booleans = arrays(dynamics, [step])
+        nxt, reward = dynamics.step(batch_states([states[-1]], dynamics.task.state_names, 1), moves, booleans)
+        states.append(state_row(nxt, 0))
+        if goal is None and reward[0] > 0:
+            goal = t + 1
+    return states, goal
 
 
 def same_state(task: Task, a: State, b: State) -> bool:
