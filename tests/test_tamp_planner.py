@@ -23,35 +23,13 @@ from tamp_mj.planners.tamp.reward_distance import RewardDistance
 from tamp_mj.planners.tamp.task import Task
 from tamp_mj.rddl_files import TEST_DOMAIN, TEST_INSTANCE
 
+from lights import lights_task
 from macro_rows import random_macro_rows
 
 PACKAGE = Path(__file__).resolve().parent.parent / "tamp_mj" / "planners" / "tamp"
 
 # Small budgets: the tests check behaviour, benchmarks/ measures it.
 FAST = {"progress": False, "samples": 32, "jaxplan_iterations": 3}
-
-LIGHTS_DOMAIN = """
-domain lights {
-    requirements = { reward-deterministic };
-    types { light : object; };
-    pvariables {
-        on(light)   : { state-fluent, bool, default = false };
-        flip(light) : { action-fluent, bool, default = false };
-    };
-    cpfs { on'(?l) = if (flip(?l)) then ~on(?l) else on(?l); };
-    reward = if (forall_{?l : light} [on'(?l)]) then 1.0 else 0.0;
-}
-"""
-
-LIGHTS_INSTANCE = """
-non-fluents lights_nf { domain = lights; objects { light : {a, b, c}; }; }
-instance lights_inst {
-    domain = lights; non-fluents = lights_nf;
-    init-state { on(a) = true; };
-    max-nondef-actions = pos-inf; horizon = 10; discount = 1.0;
-}
-"""
-
 
 def _task(problem) -> Task:
     return Task.from_model(problem.model, problem.domain_path, problem.instance_path)
@@ -113,9 +91,7 @@ def test_the_test_domain_is_solved_and_without_snapping_onto_its_goal_corner_it_
 
 
 def test_a_domain_without_real_actions_is_planned_and_concurrent_steps_are_merged(tmp_path):
-    (tmp_path / "lights.rddl").write_text(LIGHTS_DOMAIN)
-    (tmp_path / "lights_inst.rddl").write_text(LIGHTS_INSTANCE)
-    task = Task.load(tmp_path / "lights.rddl", tmp_path / "lights_inst.rddl")
+    task = lights_task(tmp_path, "abc")
     merged = plan_task(task, None, 0, FAST)
     assert merged.actions == [{"flip___b": True, "flip___c": True}]
     assert merged.info["merged_steps"] == 1 and merged.info["judged"]["success"]

@@ -12,41 +12,15 @@ from tamp_mj.planners.tamp.planner import _last_plans, plan_task
 from tamp_mj.planners.tamp.postprocess import _reaches_without, merge_concurrent, shorten, tidy_moves
 from tamp_mj.planners.tamp.task import Task
 
-LIGHTS_DOMAIN = """
-domain lights4 {
-    requirements = { reward-deterministic };
-    types { light : object; };
-    pvariables {
-        on(light)   : { state-fluent, bool, default = false };
-        flip(light) : { action-fluent, bool, default = false };
-    };
-    cpfs { on'(?l) = if (flip(?l)) then ~on(?l) else on(?l); };
-    reward = if (forall_{?l : light} [on'(?l)]) then 1.0 else 0.0;
-}
-"""
-
-LIGHTS_INSTANCE = """
-non-fluents lights4_nf { domain = lights4; objects { light : {a, b, c, d}; }; }
-instance lights4_inst {
-    domain = lights4; non-fluents = lights4_nf;
-    init-state { on(a) = true; };
-    max-nondef-actions = pos-inf; horizon = 10; discount = 1.0;
-}
-"""
+from lights import lights_task
 
 
 def _dynamics(task: Task) -> Dynamics:
     return cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
 
 
-def _lights(tmp_path) -> Task:
-    (tmp_path / "lights4.rddl").write_text(LIGHTS_DOMAIN)
-    (tmp_path / "lights4_inst.rddl").write_text(LIGHTS_INSTANCE)
-    return Task.load(tmp_path / "lights4.rddl", tmp_path / "lights4_inst.rddl")
-
-
 def test_cutting_detours_branches_off_the_plan_with_the_verdicts_of_whole_rollouts_and_drops_a_flip_and_its_undoing(tmp_path):
-    task = _lights(tmp_path)
+    task = lights_task(tmp_path, "abcd")
     dynamics = _dynamics(task)
     flip = {b.grounded: b for b in task.booleans}
     b, c, d = (Step(booleans=(flip[f"flip___{name}"],)) for name in "bcd")
@@ -60,7 +34,7 @@ def test_cutting_detours_branches_off_the_plan_with_the_verdicts_of_whole_rollou
 
 
 def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):
-    task = _lights(tmp_path)
+    task = lights_task(tmp_path, "abcd")
     dynamics = _dynamics(task)
     flips = {b.grounded: b for b in task.booleans}
     steps = [Step(booleans=(flips[f"flip___{name}"],)) for name in "bcd"]
