@@ -14,8 +14,8 @@ import numpy as np
 from tamp_mj.errors import PlanningError
 from tamp_mj.planners.tamp.compiled import batch_states, state_row
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step
 from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
+from tamp_mj.planners.tamp.plan import Step
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.task import BooleanAction, State, Task
 
@@ -43,6 +43,8 @@ class Node:
     stage found no move for; `attempts` counts the fresh samplings spent on them and
     `refined` whether JaxPlan's gradient has had its turn. `working` holds the booleans
     that work without a move, and `varied` whether moves before them have been tried.
+    `displacement` is how far the spread move that made it landed the fluents its boolean
+    freezes (0 for any other child): spreading attempts expand the farthest first.
     """
 
     state: State
@@ -131,7 +133,8 @@ def state_key(task: Task, state: State) -> bytes:
 
 
 class Search:
-    """GBFS on (h, g) whose successors are generated lazily, cheapest first.
+    """GBFS on h, restarted in attempts that break its ties differently (`Attempt`), whose successors are generated
+    lazily, cheapest first.
 
     Expanding a state applies every boolean alone and samples moves for the booleans
     that do nothing (one batch each). The rest comes later, as entries of the same
@@ -231,6 +234,7 @@ class Search:
         return self.heuristic.alternatives(states)[:, self._commit]
 
     def _reason(self, stopped: str, counts: dict) -> str:
+        """Why the search ended, in words, from the last attempt's reason."""
         if stopped == TIME:
             return f"time limit of {self.time_limit:g} s reached"
         if stopped == BUDGET:
@@ -239,7 +243,7 @@ class Search:
             return f"stalled ({self.stall} expansions without a better h)"
         return "no state left to expand"
 
-    def _attempt(self, start: State, attempt: "Attempt", deadline: float, started: float) -> tuple[Node | None, str]:
+    def _attempt(self, start: State, attempt: Attempt, deadline: float, started: float) -> tuple[Node | None, str]:
         """One GBFS from `start`: (the goal node or None, why it ended: GOAL, TIME, BUDGET, STALLED or EMPTY)."""
         task, counts = self.task, self._counts
         self._commit = attempt.commit
@@ -316,6 +320,7 @@ class Search:
         return None
 
     def _result(self, goal: Node, seconds: float, attempts: list[dict], first_plan: float) -> SearchResult:
+        """The plan that ends at `goal`, with what the whole search spent."""
         macros, node = [], goal
         while node.parent is not None:
             macros.insert(0, node.steps)
@@ -430,8 +435,7 @@ class Search:
                 steps = [Step(move=moves[row], origin=origins[row]), Step(booleans=(boolean,))]
                 found.append((node, steps, state_row(nxt, int(row)), float(reward[row])))
                 displacements.append(float(displacement[row - bounds[i]]))
-        children = self._children(found, displacements)
-        return children
+        return self._children(found, displacements)
 
     def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]]):
         """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards)."""
