@@ -42,7 +42,8 @@ def tasks(name: str) -> list[Task]:
 def row(name: str, options: dict) -> str:
     """One class planned task by task: solved, final moves by origin, gradient seconds against planning seconds."""
     solved, origins, spent, found, total, first, whole = 0, {}, 0.0, 0, 0.0, None, 0.0
-    for task in tasks(name):
+    planned = tasks(name)
+    for task in planned:
         started = time.perf_counter()
         info = plan_task(task, None, 0, options).info
         seconds = time.perf_counter() - started
@@ -54,13 +55,14 @@ def row(name: str, options: dict) -> str:
         spent, found, total = spent + gradient["seconds"], found + gradient["found"], total + seconds
         stage = info.get("jaxplan", {})
         whole += stage.get("seconds", 0.0) + stage.get("compile_seconds", 0.0)
-    count = len(tasks(name))
+    count = len(planned)
     shown = ", ".join(f"{k} {v}" for k, v in sorted(origins.items())) or "none"
     return (f"| {name} | {solved}/{count} | {shown} | {found} | {spent:.1f} of {total:.1f} ({100 * spent / total:.0f} %) "
             f"| {whole:.1f} | {first:.1f} |")
 
 
 def main() -> None:
+    """Prints one table row per class."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--classes", default=",".join(CLASSES))
     parser.add_argument("options", nargs="*", help="jaxplan options, KEY=VALUE")
