@@ -46,6 +46,7 @@ class _Compiled:
 
 
 def _key(task: Task, horizon: int, batch: int, learning_rate: float, weight: float) -> tuple:
+    """The cache key of the task's whole-plan programs for one horizon and setting."""
     return ("whole_plan",) + task_key(task) + (horizon, batch, learning_rate, weight)
 
 
