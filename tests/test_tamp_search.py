@@ -68,7 +68,7 @@ def test_a_crowded_4x10_layout_is_planned_no_longer_than_the_reference_and_execu
     assert run["steps"] <= len(reference.actions), (run["steps"], len(reference.actions))
 
 
-def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_and_stalls_on_the_crowded_layout(tmp_path):
+def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_that_spends_its_budget_on_the_crowded_layout(tmp_path):
     from tamp_mj.errors import PlanningError
 
     seed, spec = CROWDED

@@ -95,6 +95,7 @@ class MoveProposer:
         most one move (the shortest working sample), for a move alone up to
         `move_successors` of each kind. With `variants` (booleans that work without a
         move: other places to do them), up to `move_successors` of each kind for a boolean too.
+        Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped.
         """
         if not requests:
             return []
