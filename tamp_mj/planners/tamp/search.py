@@ -94,7 +94,11 @@ class Attempt:
 
 @dataclass
 class SearchResult:
-    """The plan the search found (the shortest over its attempts), as primitive steps, and what finding it cost."""
+    """The plan the search found (the shortest over its attempts), as primitive steps, and what finding it cost.
+
+    `attempts` has one entry per attempt (why it stopped, its plan's steps, the alternative it
+    committed to); `first_plan_seconds` is when the first plan was found, before any anytime attempts.
+    """
 
     macros: list[tuple[Step, ...]]
     expanded: int
