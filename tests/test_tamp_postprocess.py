@@ -33,6 +33,19 @@ def test_cutting_detours_branches_off_the_plan_with_the_verdicts_of_whole_rollou
     assert shorten(dynamics, task.initial, macros) == [(b,), (d,), (c,)]
 
 
+def test_a_plan_that_earns_the_reward_before_its_shortest_last_macro_is_judged_without_it_as_a_whole_rollout_says(tmp_path):
+    task = lights_task(tmp_path, "abcd")
+    dynamics = _dynamics(task)
+    flip = {b.grounded: b for b in task.booleans}
+    b, c, d = (Step(booleans=(flip[f"flip___{name}"],)) for name in "bcd")
+    macros = [(b, c), (d,), (b,)]  # every light is on after d; the last macro turns b off again
+    candidates = [(i, j) for i in range(len(macros)) for j in range(i + 1, len(macros) + 1) if j - i < len(macros)]
+    plans = [[s for m in macros[:i] + macros[j:] for s in m] for i, j in candidates]
+    expected = [g is not None for g in rollout(dynamics, task.initial, plans).goal_step]
+    assert expected[candidates.index((2, 3))]
+    assert list(_reaches_without(dynamics, task.initial, macros, candidates)) == expected
+
+
 def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):
     task = lights_task(tmp_path, "abcd")
     dynamics = _dynamics(task)

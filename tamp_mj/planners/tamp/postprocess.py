@@ -102,7 +102,9 @@ def _reaches_without(dynamics: Dynamics, start: State, macros: list[tuple[Step, 
     active = np.zeros(0, dtype=int)
     states = {n: v[:0] for n, v in plan_state.items()}
     last_branch = int(begin.max(initial=0))
-    for t in range(int(end.max(initial=0))):
+    # Up to the last branch too: the plan less its last macro, where that macro is the shortest, ends
+    # where it branches, and its verdict is the plan's own there.
+    for t in range(max(int(end.max(initial=0)), last_branch + 1)):
         spawned = np.flatnonzero(begin == t)
         if plan_reached:
             reached[spawned] = True
