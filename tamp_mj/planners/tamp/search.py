@@ -175,8 +175,8 @@ class Search:
         self.expand_snaps = expand_snaps
 
     def run(self, start: State) -> SearchResult:
-        """Searches from `start` in attempts until the budget runs out or the plan stops improving; SearchFailed (a
-        PlanningError) when no attempt found one.
+        """Searches from `start` in attempts until a plan is found and the anytime window has closed, or the budget
+        runs out; SearchFailed (a PlanningError) when no attempt found one.
 
         Where an attempt stalls (`stall` expansions without a better h) and restarts are on,
         the search restarts from `start` with the next kind of attempt (`Attempt`). Once a
