@@ -38,8 +38,8 @@ class RewardDistance:
         return np.broadcast_to(self._distance(states, {}), (batch,)).astype(float)
 
     def alternatives(self, states: Values) -> np.ndarray | None:
-        """The distance to each alternative of a goal `exists_{?x} [G(?x)]`, one per object: (batch, objects);
-        None for a goal of another form."""
+        """The distance to each alternative of a goal `exists_{?x} [G(?x)]`, one per binding of its variables (an
+        object, for one variable): (batch, bindings); None for a goal of another form."""
         if self._alternatives is None:
             return None
         batch = len(next(iter(states.values())))
