@@ -126,9 +126,10 @@ def run(args) -> None:
             sys.exit(f"error: classes: unknown class {name!r}; choose from {', '.join(CLASSES)}")
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     for name in args.classes.split(","):
-        command = [sys.executable, __file__, "worker", name, "--out", args.out, "--folder", args.folder,
+        # The options right after the class: argparse takes a subcommand's positionals in one run.
+        command = [sys.executable, __file__, "worker", name, *args.options, "--out", args.out, "--folder", args.folder,
                    "--seeds", str(args.seeds), "--space-seeds", str(args.space_seeds),
-                   "--time-limit", str(args.time_limit), *args.options]
+                   "--time-limit", str(args.time_limit)]
         subprocess.run(command, check=True, cwd=ROOT)
     table(args)
 
