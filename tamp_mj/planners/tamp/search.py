@@ -42,7 +42,8 @@ class Node:
     `pending` holds the requests (a boolean, or None for a move alone) that the cheap
     stage found no move for; `attempts` counts the fresh samplings spent on them and
     `refined` whether JaxPlan's gradient has had its turn. `working` holds the booleans
-    that work without a move, and `varied` whether moves before them have been tried.
+    that work without a move, `working_after` the state each leads to, and `varied`
+    whether moves before them have been tried.
     `displacement` is how far the spread move that made it landed the fluents its boolean
     freezes (0 for any other child): spreading attempts expand the farthest first.
     """
@@ -54,6 +55,7 @@ class Node:
     steps: tuple[Step, ...]
     pending: list[BooleanAction | None] = field(default_factory=list)
     working: list[BooleanAction] = field(default_factory=list)
+    working_after: list[State] = field(default_factory=list)
     varied: bool = False
     attempts: int = 0
     refined: bool = False
@@ -345,8 +347,10 @@ class Search:
                 works, nxt, reward = self._macro_rows([(n.state, None, b) for n, b in rows])
                 for i, (node, b) in enumerate(rows):
                     if works[i]:
-                        found.append((node, [Step(booleans=(b,))], state_row(nxt, i), float(reward[i])))
+                        after = state_row(nxt, i)
+                        found.append((node, [Step(booleans=(b,))], after, float(reward[i])))
                         node.working.append(b)
+                        node.working_after.append(after)
                     else:
                         requests.append((node, b))
             if self.move_successors:
@@ -407,9 +411,9 @@ class Search:
         dims = self.dynamics.dims
         if not requests or dims == 0 or self.spread == 0:
             return []
-        _, alone, _ = self._macro_rows([(node.state, None, b) for node, b in requests])
-        frozen = frozen_entries(self.dynamics, batch_states([n.state for n, _ in requests], self.task.state_names,
-                                                            len(requests)), alone)
+        names = self.task.state_names
+        alone = batch_states([after for node in nodes for after in node.working_after], names, len(requests))
+        frozen = frozen_entries(self.dynamics, batch_states([n.state for n, _ in requests], names, len(requests)), alone)
         requests = [(r, request) for r, request in enumerate(requests) if frozen[r].any()]
         if not requests:
             return []
