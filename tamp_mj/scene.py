@@ -11,6 +11,7 @@ import numpy as np
 
 from tamp_mj.arms import DEFAULT_ARM, get_arm
 from tamp_mj.arms.base import Arm, Rig
+from tamp_mj.arms.limits import check_instance
 from tamp_mj.layout import BOARD_THICKNESS, CAN_HEIGHT, POST_SIZE, Layout, can_position
 from tamp_mj.problem import Problem
 
@@ -49,8 +50,8 @@ class Scene:
 def build_spec(problem: Problem, arm: Arm) -> tuple[mujoco.MjSpec, Layout]:
     """The rack's spec, edited for `problem`: boards and cans added, `arm` attached.
 
-    InstanceError if the instance is beyond what the arm can realise (its check_limits)."""
-    arm.check_limits(problem)
+    InstanceError if the instance is beyond what the arm can realise (tamp_mj.arms.limits)."""
+    check_instance(problem, arm.name)
     layout = arm.make_layout(problem)
     spec = mujoco.MjSpec.from_file(str(BASE_MODEL))
     arm.build(spec, layout)

@@ -97,7 +97,9 @@ class Rig(Protocol):
 
 
 class Arm(Protocol):
-    """An arm family member: how it limits, lays out and builds a scene, and binds to the compiled model."""
+    """An arm family member: how it lays out and builds a scene, and binds to the compiled model.
+
+    Its limits are tamp_mj.arms.limits', found by `name`."""
 
     name: str
     hand_body: str
@@ -108,9 +110,6 @@ class Arm(Protocol):
 
     post_setback: float
     """Metres the rack's posts stand out from the boards' corners, clear of the arm's hand."""
-
-    def check_limits(self, problem: Problem) -> None:
-        """InstanceError naming the file, the fluent and the reason if this arm cannot realise `problem`."""
 
     def make_layout(self, problem: Problem) -> Layout:
         """The metric geometry this arm needs: its scale, board pitch and can radii."""

@@ -22,7 +22,6 @@ from tamp_mj.arms.gantry_layout import (
     make_layout,
     pad_length,
 )
-from tamp_mj.arms.limits import check_instance
 from tamp_mj.layout import CAN_HEIGHT, LIFT, POST_SIZE, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
@@ -118,10 +117,6 @@ class Gantry:
     hand_body = PREFIX + "hand"
     front_posts = True
     post_setback = 0.0
-
-    def check_limits(self, problem: Problem) -> None:
-        """The pads' limit on a can's side (tamp_mj.arms.limits.GantryLimits)."""
-        check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
         """The gantry's layout: 5 cm per unit, boards 18 cm apart."""

@@ -31,7 +31,6 @@ from tamp_mj.arms.jaco_layout import (
     pinch_target,
     rail_offset,
 )
-from tamp_mj.arms.limits import check_instance
 from tamp_mj.layout import CAN_HEIGHT, Layout
 from tamp_mj.problem import Problem
 from tamp_mj.symbolic_state import SymbolicState
@@ -84,10 +83,6 @@ class Jaco:
     """The elbow swings out beside the rack, even over the shelves' front corners."""
     post_setback = 0.08
     """The hand, 9 cm across, reaches past the shelf's edges over a can in a corner."""
-
-    def check_limits(self, problem: Problem) -> None:
-        """Reach, shelf depth and can sizes for the hand (tamp_mj.arms.limits.JacoLimits)."""
-        check_instance(problem, self.name)
 
     def make_layout(self, problem: Problem) -> Layout:
         """The Jaco's layout: its scale and board pitch."""
