@@ -58,14 +58,9 @@ def rollout(dynamics: Dynamics, start: State, plans: list[list[Step]]) -> Rollou
     lengths = np.array([len(p) for p in plans], dtype=int)
     horizon = int(lengths.max(initial=0))
     # Every plan's steps as arrays once, padded with empty steps: a step of the batch is a slice, not a Python loop.
-    moves = np.zeros((count, horizon, dynamics.dims))
-    booleans = {n: np.zeros((count, horizon) + task.action_shape(n), bool) for n in dynamics.boolean_names}
-    for i, plan in enumerate(plans):
-        for t, step in enumerate(plan):
-            if step.move is not None:
-                moves[i, t] = step.move
-            for b in step.booleans:
-                booleans[b.name][(i, t) + b.index] = True
+    flat_moves, flat_booleans = arrays(dynamics, [p[t] if t < len(p) else Step() for p in plans for t in range(horizon)])
+    moves = flat_moves.reshape(count, horizon, dynamics.dims)
+    booleans = {n: v.reshape((count, horizon) + v.shape[1:]) for n, v in flat_booleans.items()}
     goal = np.zeros(count, dtype=int)  # 0: not yet
     for t in range(horizon):
         states, reward = dynamics.step(states, moves[:, t], {n: v[:, t] for n, v in booleans.items()})
