@@ -100,7 +100,7 @@ class MoveProposer:
         if not requests:
             return []
         dyn, k = self.dynamics, self.samples
-        starts = self._samples(requests)
+        starts = self.cold_samples(requests)
         rows = len(requests) * k
         states, booleans, has_boolean = self._rows(requests, rows)
         moves = np.concatenate(starts)
@@ -111,7 +111,7 @@ class MoveProposer:
         results: list[list[Proposal]] = []
         need_snap = [i for i, (_, b) in enumerate(requests)
                      if variants or b is None or (snap_failed and not works[i].any())]
-        snaps = dict(zip(need_snap, self._snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
+        snaps = dict(zip(need_snap, self.snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
             ok = starts[i][works[i]]
             if boolean is not None:
@@ -130,10 +130,6 @@ class MoveProposer:
 
     def snapped_samples(self, requests: list[tuple[State, BooleanAction | None]],
                         starts: list[np.ndarray]) -> list[np.ndarray]:
-        """Per request, the snapped variants of its first samples that the exact model accepts (see `_snapped_samples`)."""
-        return self._snapped_samples(requests, starts)
-
-    def _snapped_samples(self, requests, starts) -> list[np.ndarray]:
         """Per request, the snapped variants of its first SNAPPED samples that the exact model accepts (shortest first)."""
         if not requests or self.snap_radius <= 0.0:
             return [np.zeros((0, self.dynamics.dims)) for _ in requests]
@@ -163,7 +159,7 @@ class MoveProposer:
         self.stats.refined += len(requests)
         if self.iterations == 0:
             return [[] for _ in requests]
-        starts = self._samples(requests)
+        starts = self.cold_samples(requests)
         live = self._screen(requests, starts) if self.screen else list(range(len(requests)))
         self.stats.screened_out += len(requests) - len(live)
         results: list[list[Proposal] | None] = [None for _ in requests]
@@ -179,10 +175,6 @@ class MoveProposer:
         return results
 
     def cold_samples(self, requests: list[tuple[State, BooleanAction | None]]) -> list[np.ndarray]:
-        """`samples` cold moves per request, drawn as the `sampling` option says (see `_samples`)."""
-        return self._samples(requests)
-
-    def _samples(self, requests) -> list[np.ndarray]:
         """The starting moves of every request: `samples` per request, cold (no move known to work).
 
         'targets': each move component aims a real fluent it moves at a value drawn
