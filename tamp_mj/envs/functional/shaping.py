@@ -11,6 +11,13 @@ FLUENTS = ("on-shelf", "holding", "working-shelf", "x_position_a", "y_position_a
 """The state fluents the potential reads (every shipped can_storage domain declares them)."""
 
 
+def tip_offsets(state: Fluents, nf: Fluents) -> tuple[jnp.ndarray, jnp.ndarray]:
+    """Each can's offset from the arm's tip, (x, y) per can: centre to centre along x, front edge to tip along y,
+    what a pick-up tests."""
+    tip_x = state["x_position_a"] + 0.5 * nf["SIZE_X_a"]
+    return state["x_position_c"] + 0.5 * nf["SIZE_X_c"] - tip_x, state["y_position_c"] - state["y_position_a"]
+
+
 def potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
     """How far `state` has come toward the goal: tamp_mj.envs.reward.potential on lifted fluent arrays."""
     on_shelf = state["on-shelf"]  # (cans, shelves)
@@ -25,8 +32,7 @@ def potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
     working = state["working-shelf"]
     off_fullest = (jnp.sum(fullest) > 1) | ~jnp.any(fullest & working)
     reach = jnp.hypot(nf["MAX_X"] - nf["MIN_X"], nf["MAX_Y"] - nf["MIN_Y"])
-    tip_x = state["x_position_a"] + 0.5 * nf["SIZE_X_a"]
-    distances = jnp.hypot(state["x_position_c"] + 0.5 * nf["SIZE_X_c"] - tip_x, state["y_position_c"] - state["y_position_a"])
+    distances = jnp.hypot(*tip_offsets(state, nf))
     here = jnp.any(on_shelf & working[None, :], axis=1)
     nearest = jnp.min(jnp.where(here, distances, reach))
     approach = APPROACH_CREDIT * (1.0 - nearest / reach)

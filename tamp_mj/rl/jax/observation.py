@@ -17,6 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from tamp_mj.envs.functional.env import EnvState
+from tamp_mj.envs.functional.shaping import tip_offsets
 from tamp_mj.envs.spaces import move_bound
 from tamp_mj.jax_model import Fluents
 from tamp_mj.rl.jax.mask import PrimitiveMask
@@ -54,9 +55,7 @@ class LearnerObservation:
         """The input vector of one (unbatched) state."""
         parts = [self.env.observation(EnvState(state, jnp.zeros((), jnp.int32)))]
         parts += [jnp.ravel(nf[name]).astype(jnp.float32) for name in self.observed]
-        tip_x = state["x_position_a"] + 0.5 * nf["SIZE_X_a"]
-        parts += [(state["x_position_c"] + 0.5 * nf["SIZE_X_c"] - tip_x).astype(jnp.float32),
-                  (state["y_position_c"] - state["y_position_a"]).astype(jnp.float32)]
+        parts += [offset.astype(jnp.float32) for offset in tip_offsets(state, nf)]
         if self.mask is not None:
             parts.append(self.mask(state, nf).astype(jnp.float32))
         return jnp.concatenate([jnp.ravel(p) for p in parts])

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
+from tamp_mj.envs.functional.shaping import tip_offsets
 from tamp_mj.jax_model import Fluents
 
 HELD = 0.5
@@ -62,8 +63,7 @@ def learner_potential(state: Fluents, nf: Fluents) -> jnp.ndarray:
     to_fetch = jnp.any(on_shelf & ~(fullest & unique_fullest)[None, :], axis=1)
     here = to_fetch & jnp.any(on_shelf & working[None, :], axis=1)
     reach = jnp.hypot(nf["MAX_X"] - nf["MIN_X"], nf["MAX_Y"] - nf["MIN_Y"])
-    tip_x = state["x_position_a"] + 0.5 * nf["SIZE_X_a"]
-    distance = jnp.hypot(state["x_position_c"] + 0.5 * nf["SIZE_X_c"] - tip_x, state["y_position_c"] - state["y_position_a"])
+    distance = jnp.hypot(*tip_offsets(state, nf))
     close = jnp.max(jnp.where(here, 1.0 - jnp.minimum(distance, reach) / reach, 0.0))
     fetching = jnp.where(jnp.any(here), SHELF + entered * (ENTERED + CLOSE * close), 0.0)
     return most + jnp.where(held, carrying, fetching)
