@@ -68,11 +68,7 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
     )
     log(f"searching with the {heuristic.name} heuristic ...")
     try:
-        search = Search(task, dynamics, heuristic, proposer, opts.max_expansions, opts.time_limit,
-                        opts.move_successors, opts.expand_batch, opts.progress, retries=opts.retries,
-                        variants=opts.variants, restarts=opts.restarts, stall=opts.stall, improve=opts.improve,
-                        spread=opts.spread, seed=seed, spread_first=opts.spread_first,
-                        expand_snaps=opts.expand_snaps).run(start)
+        search = Search(task, dynamics, heuristic, proposer, opts, seed).run(start)
     except SearchFailed as failure:
         failure.info = {"search": {"heuristic": heuristic.name, **failure.info}, "proposer": proposer.stats.as_dict(),
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}

@@ -15,6 +15,7 @@ from tamp_mj.errors import PlanningError
 from tamp_mj.planners.tamp.compiled import batch_states, state_row
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
+from tamp_mj.planners.tamp.options import TampOptions
 from tamp_mj.planners.tamp.plan import Step
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.task import BooleanAction, State, Task
@@ -152,29 +153,15 @@ class Search:
     """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
-                 max_expansions: int, time_limit: float, move_successors: bool, expand_batch: int,
-                 progress: bool, retries: int = 3, variants: bool = True, restarts: bool = True, stall: int = 30,
-                 improve: float = 0.0, spread: int = 3, seed: int = 0, spread_first: bool = True,
-                 expand_snaps: bool = False) -> None:
+                 options: TampOptions, seed: int = 0) -> None:
         self.task = task
         self.dynamics = dynamics
         self.heuristic = heuristic
         self.proposer = proposer
-        self.max_expansions = max_expansions
-        self.time_limit = time_limit
-        self.move_successors = move_successors or not task.booleans
-        self.expand_batch = expand_batch
-        self.retries = retries
-        self.progress = progress
-        self.gradient = proposer.iterations > 0
-        self.variants = variants
-        self.restarts = restarts
-        self.stall = stall
-        self.improve = improve
-        self.spread = spread
+        self.options = options
         self.seed = seed
-        self.spread_first = spread_first
-        self.expand_snaps = expand_snaps
+        self.move_successors = options.move_successors or not task.booleans
+        self.gradient = proposer.iterations > 0
 
     def run(self, start: State) -> SearchResult:
         """Searches from `start` in attempts until a plan is found and the anytime window has closed, or the budget
@@ -186,7 +173,7 @@ class Search:
         time to the first plan), bounded by the best plan's length.
         """
         started = time.perf_counter()
-        deadline = started + self.time_limit
+        deadline = started + self.options.time_limit
         self._counts = {EXPAND: 0, VARY: 0, SAMPLE: 0, GRADIENT: 0}
         self._generated = 0
         self._last_stage = (EXPAND, 0.0)
@@ -195,7 +182,8 @@ class Search:
         attempts: list[dict] = []
         order = self._alternatives(start)
         while True:
-            attempt = Attempt(len(attempts), self.seed, best.g if best is not None else None, self.spread_first, order)
+            bound = best.g if best is not None else None
+            attempt = Attempt(len(attempts), self.seed, bound, self.options.spread_first, order)
             goal, stopped = self._attempt(start, attempt, deadline, started)
             attempts.append({"stopped": stopped, "steps": goal.g if goal is not None else None}
                             | ({"committed": attempt.commit} if attempt.commit is not None else {}))
@@ -205,9 +193,9 @@ class Search:
             if stopped in (TIME, BUDGET):
                 break
             if best is not None:
-                if time.perf_counter() - started >= first_plan * (1.0 + self.improve):
+                if time.perf_counter() - started >= first_plan * (1.0 + self.options.improve):
                     break
-            elif not self.restarts:
+            elif not self.options.restarts:
                 break
         seconds = time.perf_counter() - started
         if best is not None:
@@ -216,10 +204,10 @@ class Search:
         reason = self._reason(attempts[-1]["stopped"], counts)
         info = {"expanded": counts[EXPAND], "varied": counts[VARY], "resampled": counts[SAMPLE], "refined": counts[GRADIENT],
                 "generated": self._generated, "seconds": seconds, "stopped": reason, "attempts": attempts}
-        if seconds > self.time_limit + 1.0:
+        if seconds > self.options.time_limit + 1.0:
             # A stage is not interrupted: say which one ran past the limit, and for how long it ran.
             stage, stage_seconds = self._last_stage
-            info["overrun"] = {"seconds": seconds - self.time_limit, "stage": stage, "stage_seconds": stage_seconds,
+            info["overrun"] = {"seconds": seconds - self.options.time_limit, "stage": stage, "stage_seconds": stage_seconds,
                                "why": "a gradient batch runs to its end, and a process's first one includes the relaxed "
                                       "model's trace and compile" if stage == GRADIENT else "one stage ran long"}
         raise SearchFailed(f"{self.task.instance_path}: the search found no plan: {reason} "
@@ -242,11 +230,11 @@ class Search:
     def _reason(self, stopped: str, counts: dict) -> str:
         """Why the search ended, in words, from the last attempt's reason."""
         if stopped == TIME:
-            return f"time limit of {self.time_limit:g} s reached"
+            return f"time limit of {self.options.time_limit:g} s reached"
         if stopped == BUDGET:
             return f"budget spent ({counts[EXPAND]} expansions)"
         if stopped == STALLED:
-            return f"stalled ({self.stall} expansions without a better h)"
+            return f"stalled ({self.options.stall} expansions without a better h)"
         return "no state left to expand"
 
     def _attempt(self, start: State, attempt: Attempt, deadline: float, started: float) -> tuple[Node | None, str]:
@@ -263,9 +251,9 @@ class Search:
         seen = {state_key(task, start): 0}
         best_h, since_better = root.h, 0
         last_report = time.perf_counter()
-        stall = self.stall if self.restarts else None
+        stall = self.options.stall if self.options.restarts else None
         while frontier or gradient_queue:
-            if counts[EXPAND] >= self.max_expansions:
+            if counts[EXPAND] >= self.options.max_expansions:
                 return None, BUDGET
             if time.perf_counter() > deadline:
                 return None, TIME
@@ -275,7 +263,7 @@ class Search:
             queue = gradient_queue if use_gradient else frontier
             stage = queue[0][4]
             batch = []
-            while queue and queue[0][4] == stage and len(batch) < self.expand_batch:
+            while queue and queue[0][4] == stage and len(batch) < self.options.expand_batch:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
             since_better += len(batch) if stage == EXPAND else 0
@@ -305,7 +293,7 @@ class Search:
                     # Moves alone (a domain without booleans) have no cheaper source of direction than the gradient.
                     aside = follow_up[1] == GRADIENT and None not in node.pending
                     heapq.heappush(gradient_queue if aside else frontier, entry)
-            if self.progress and time.perf_counter() - last_report > 2.0:
+            if self.options.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
                 print(f"[jaxplan] search: attempt {attempt.index}, {counts[EXPAND]} expanded, {self._generated} generated, "
                       f"best h {best_h:g}, {last_report - started:.1f} s", file=sys.stderr)
@@ -313,16 +301,16 @@ class Search:
 
     def _follow_up(self, node: Node) -> tuple[int, str] | None:
         """What to try next from a node: (tier, stage), or None when all is spent."""
-        if node.working and not node.varied and self.variants:
+        if node.working and not node.varied and self.options.variants:
             node.varied = True
             return 1, VARY
         booleans = [b for b in node.pending if b is not None]
-        if booleans and node.attempts < self.retries:
+        if booleans and node.attempts < self.options.retries:
             node.attempts += 1
             return 1 + node.attempts, SAMPLE
         if node.pending and self.gradient and not node.refined:
             node.refined = True
-            return self.retries + 2, GRADIENT
+            return self.options.retries + 2, GRADIENT
         return None
 
     def _result(self, goal: Node, seconds: float, attempts: list[dict], first_plan: float) -> SearchResult:
@@ -367,7 +355,7 @@ class Search:
             # A state's first expansion leaves snapping to its first resample (if the search comes back):
             # most failed requests are booleans no move enables, and snapping them costs more than sampling.
             proposals = self.proposer.sample([(node.state, b) for node, b in requests],
-                                             snap_failed=stage != EXPAND or self.expand_snaps)
+                                             snap_failed=stage != EXPAND or self.options.expand_snaps)
         for node in nodes if stage != VARY else ():
             node.pending = [b for b in node.pending if b is None and stage == SAMPLE]
         for (node, b), moves in zip(requests, proposals) if stage != VARY else ():
@@ -409,7 +397,7 @@ class Search:
         """
         requests = [(node, b) for node in nodes for b in node.working]
         dims = self.dynamics.dims
-        if not requests or dims == 0 or self.spread == 0:
+        if not requests or dims == 0 or self.options.spread == 0:
             return []
         names = self.task.state_names
         alone = batch_states([after for node in nodes for after in node.working_after], names, len(requests))
@@ -438,7 +426,7 @@ class Search:
                 continue
             # The farthest placement, and the rest at random.
             farthest = candidates[np.argmax(displacement[candidates - bounds[i]])]
-            others = rng.permutation(candidates[candidates != farthest])[:self.spread - 1]
+            others = rng.permutation(candidates[candidates != farthest])[:self.options.spread - 1]
             for row in [farthest, *others]:
                 steps = [Step(move=moves[row], origin=origins[row]), Step(booleans=(boolean,))]
                 found.append((node, steps, state_row(nxt, int(row)), float(reward[row])))
