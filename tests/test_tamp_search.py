@@ -17,6 +17,7 @@ from tamp_mj.planners import get_planner
 from tamp_mj.planners.tamp.compiled import batch_states, cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
+from tamp_mj.planners.tamp.sensitivity import sensitivity
 from tamp_mj.planners.tamp.plan import Step, after
 from tamp_mj.planners.tamp.can_storage_heuristic import CanStorageTransfers
 from tamp_mj.planners.tamp.planner import plan_task
@@ -137,7 +138,7 @@ def test_putting_a_can_down_freezes_its_position_and_retracting_the_arm_freezes_
         nxt = after(dynamics, state, step)
         before, later = (batch_states([s], task.state_names, 1) for s in (state, nxt))
         for boolean in step.booleans:
-            frozen_by[boolean.name] = {names[i] for i in np.flatnonzero(frozen_entries(dynamics, before, later)[0])}
+            frozen_by[boolean.name] = {names[i] for i in np.flatnonzero(frozen_entries(sensitivity(dynamics, before)[1], sensitivity(dynamics, later)[1])[0])}
         state = nxt
     # A move carries a held can; once put down, no move does.
     assert frozen_by["put-down"] == {"x_position_c", "y_position_c"}

@@ -86,8 +86,8 @@ _CHILD = textwrap.dedent("""
     states, moves, booleans = random_macro_rows(task, dynamics, 32, rng)
     works, nxt, reward, _, _ = dynamics.macro(states, moves, booleans, rng.random(32) < 0.7)
     programs = dynamics._programs
-    print(json.dumps({"loaded": programs._macro.loaded + programs._step.loaded,
-                      "compiled": programs._macro.compiled + programs._step.compiled,
+    print(json.dumps({"loaded": programs._macro.program.loaded + programs._step.program.loaded,
+                      "compiled": programs._macro.program.compiled + programs._step.program.compiled,
                       "works": works.tolist(), "reward": reward.tolist(),
                       "next": {n: np.asarray(v, float).tolist() for n, v in nxt.items()}}))
 """)

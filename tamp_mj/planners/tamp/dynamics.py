@@ -10,6 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from tamp_mj.planners.jaxplan.cache import enable_compilation_cache
+from tamp_mj.planners.tamp.batched import BatchedProgram
 from tamp_mj.planners.tamp.compiled import CompiledModel, exact_model, float64, relaxed_model, shape_signature
 from tamp_mj.planners.tamp.stored_program import StoredProgram
 from tamp_mj.planners.tamp.task import Task
@@ -17,10 +18,6 @@ from tamp_mj.planners.tamp.task import Task
 # Reals closer than this are the same value: the determinized dynamics are exact, so a
 # step that does nothing leaves every fluent bit for bit where it was.
 SAME = 1e-12
-
-# Every program runs on batches of exactly this many rows (padded, or split into chunks):
-# each distinct shape costs an XLA compile, seconds on a 2-core CPU, and a row costs microseconds.
-BATCH = 1024
 
 
 _PROGRAMS_KEPT = 8
@@ -54,9 +51,9 @@ class Dynamics:
             self._programs = _programs.setdefault((shape_signature(task), weight), self)
             if self._programs is self:
                 stored = stored_key(task)
-                self._macro = StoredProgram("macro", jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)), stored)
-                self._step = StoredProgram("step", jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)), stored)
-                self._values = jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None)))
+                self._macro = BatchedProgram(StoredProgram("macro", jax.vmap(self._exact_macro, in_axes=(None, 0, 0, 0, 0)), stored))
+                self._step = BatchedProgram(StoredProgram("step", jax.vmap(self._exact_step, in_axes=(None, 0, 0, 0)), stored))
+                self._values = BatchedProgram(jax.jit(jax.vmap(self._objective, in_axes=(None, 0, 0, 0, 0, None))))
             while len(_programs) > _PROGRAMS_KEPT:
                 _programs.pop(next(iter(_programs)))
             self._trace_seconds = self._warm_up() if self._programs is self else 0.0
@@ -178,15 +175,15 @@ class Dynamics:
 
     def macro(self, states: dict, moves: np.ndarray, booleans: dict, has_boolean: np.ndarray):
         """Exact macro steps of a batch: (works, next states, rewards, states after the move, rewards after the move)."""
-        return _chunked(self._programs._macro, self._constants, (states, moves, booleans, has_boolean))
+        return self._programs._macro(self._constants, (states, moves, booleans, has_boolean))
 
     def step(self, states: dict, moves: np.ndarray, booleans: dict) -> tuple[dict, np.ndarray]:
         """One exact step per row, moves and booleans in the same action: (next states, rewards)."""
-        return _chunked(self._programs._step, self._constants, (states, moves, booleans))
+        return self._programs._step(self._constants, (states, moves, booleans))
 
     def objective(self, states: dict, moves: np.ndarray, booleans: dict, has_boolean: np.ndarray) -> np.ndarray:
         """The relaxed objective of each move: exactly 0 where the relaxed model sees the boolean change nothing."""
-        return _chunked(self._programs._values, self._constants, (moves, states, booleans, has_boolean), (self.relaxed.params,))
+        return self._programs._values(self._constants, (moves, states, booleans, has_boolean), (self.relaxed.params,))
 
     @functools.lru_cache(maxsize=8)
     def _refiner(self, iterations: int):
@@ -236,20 +233,3 @@ def stored_key(task: Task) -> tuple:
     _, domain_digest, counts = shape_signature(task)
     model = task.model
     return (domain_digest, counts, int(model.horizon), float(model.discount), str(model.max_allowed_actions))
-
-
-def _chunked(program, constants, batched: tuple, shared: tuple = ()):
-    """Runs `program` over the batch axis of `batched` in chunks of BATCH rows, padding the last."""
-    rows = len(jax.tree_util.tree_leaves(batched)[0])
-    outputs = []
-    with float64():
-        for begin in range(0, rows, BATCH):
-            def cut(x):
-                part = x[begin:begin + BATCH]
-                if len(part) < BATCH:
-                    part = np.concatenate([part, np.repeat(part[-1:], BATCH - len(part), axis=0)])
-                return part
-            out = program(constants, *jax.tree_util.tree_map(cut, batched), *shared)
-            outputs.append(jax.tree_util.tree_map(np.asarray, out))
-    return jax.tree_util.tree_map(lambda *parts: np.concatenate(parts)[:rows], *outputs)
-

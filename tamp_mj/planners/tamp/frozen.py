@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.snapping import sensitivity
 
 
 def real_entries(dynamics: Dynamics, states: dict) -> np.ndarray:
@@ -19,10 +18,8 @@ def real_entries(dynamics: Dynamics, states: dict) -> np.ndarray:
                            for n in dynamics.real_states], axis=1)
 
 
-def frozen_entries(dynamics: Dynamics, before: dict, after: dict) -> np.ndarray:
-    """Per row, the real entries some move component changes in `before` and none changes in `after`: (rows, entries)."""
-    if not dynamics.real_states or dynamics.dims == 0:
-        return np.zeros((len(next(iter(before.values()))), 0), bool)
-    _, rates_before = sensitivity(dynamics, before)
-    _, rates_after = sensitivity(dynamics, after)
+def frozen_entries(rates_before: np.ndarray, rates_after: np.ndarray) -> np.ndarray:
+    """Per row, the real entries some move component changes before and none changes after: (rows, entries).
+
+    The rates are `sensitivity`'s, (rows, dims, entries), of the states before and after the boolean."""
     return (rates_before != 0.0).any(axis=1) & ~(rates_after != 0.0).any(axis=1)

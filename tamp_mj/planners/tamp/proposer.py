@@ -9,8 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tamp_mj.planners.tamp.compiled import batch_states
-from tamp_mj.planners.tamp.dynamics import BATCH, Dynamics
-from tamp_mj.planners.tamp.snapping import sensitivity, snap
+from tamp_mj.planners.tamp.batched import BATCH
+from tamp_mj.planners.tamp.dynamics import Dynamics
+from tamp_mj.planners.tamp.sensitivity import Sensitivities
+from tamp_mj.planners.tamp.snapping import snap
 from tamp_mj.planners.tamp.task import BooleanAction, State
 
 # Samples per request that the cheap stage snaps when none of them works as drawn.
@@ -77,6 +79,7 @@ class MoveProposer:
         self.screen = screen
         self.sampling = sampling
         self.stats = ProposerStats()
+        self.sensitivities = Sensitivities(dynamics)
         self._bound = self.task.scale
 
     def propose(self, requests: list[tuple[State, BooleanAction | None]]) -> list[list[Proposal] | None]:
@@ -204,7 +207,7 @@ class MoveProposer:
         """The exact model's rates at each distinct state of `requests`: (state ids in order, values, rates)."""
         unique = {id(s): s for s, _ in requests}
         order = list(unique)
-        base, rates = sensitivity(self.dynamics, batch_states([unique[i] for i in order], self.task.state_names, len(order)))
+        base, rates = self.sensitivities(list(unique.values()))
         return order, base, rates
 
     def _screen(self, requests, starts) -> list[int]:

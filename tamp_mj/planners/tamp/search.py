@@ -400,8 +400,10 @@ class Search:
         if not requests or dims == 0 or self.options.spread == 0:
             return []
         names = self.task.state_names
-        alone = batch_states([after for node in nodes for after in node.working_after], names, len(requests))
-        frozen = frozen_entries(self.dynamics, batch_states([n.state for n, _ in requests], names, len(requests)), alone)
+        afters = [after for node in nodes for after in node.working_after]
+        alone = batch_states(afters, names, len(requests))
+        rates = self.proposer.sensitivities
+        frozen = frozen_entries(rates([n.state for n, _ in requests])[1], rates(afters)[1])
         requests = [(r, request) for r, request in enumerate(requests) if frozen[r].any()]
         if not requests:
             return []

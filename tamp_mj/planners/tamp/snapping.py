@@ -5,35 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_mj.planners.tamp.dynamics import Dynamics
+from tamp_mj.planners.tamp.sensitivity import sensitivity
 
-
-def sensitivity(dynamics: Dynamics, states: dict) -> tuple[np.ndarray, np.ndarray]:
-    """How each move component moves each real fluent from each state: (values (rows, entries), rates (rows, dims, entries)).
-
-    Read off the exact model by finite differences at a tiny move (either sign): the
-    dynamics are piecewise linear in the move, and a far move may be blocked where a
-    tiny one is not. Rates within 1e-6 of an integer are that integer, so that a move
-    computed from them lands exactly where it is aimed.
-    """
-    rows = len(next(iter(states.values())))
-    dims, probe = dynamics.dims, 1e-6
-    if not dynamics.real_states:
-        return np.zeros((rows, 0)), np.zeros((rows, dims, 0))
-    trials = [np.zeros((rows, dims))]
-    trials += [np.tile(sign * probe * np.eye(dims)[d], (rows, 1)) for d in range(dims) for sign in (1.0, -1.0)]
-    tiled = {n: np.concatenate([v] * len(trials)) for n, v in states.items()}
-    no_booleans = {n: np.zeros((rows * len(trials),) + dynamics.task.action_shape(n), bool) for n in dynamics.boolean_names}
-    _, _, _, first, _ = dynamics.macro(tiled, np.concatenate(trials), no_booleans, np.zeros(rows * len(trials), bool))
-    entries = np.concatenate([first[n].reshape(len(first[n]), -1) for n in dynamics.real_states], axis=1)
-    entries = entries.reshape(len(trials), rows, -1)
-    base = entries[0]
-    rates = []
-    for d in range(dims):
-        ahead, behind = (entries[1 + 2 * d] - base) / probe, (base - entries[2 + 2 * d]) / probe
-        rate = np.where(np.abs(ahead) > 0.5, ahead, behind)
-        rate = np.where(np.abs(rate - np.round(rate)) < 1e-6, np.round(rate), rate)
-        rates.append(np.where(np.abs(rate) > 0.5, rate, 0.0))
-    return base, np.stack(rates, axis=1)
 
 def snap(dynamics: Dynamics, states: dict, moves: np.ndarray, landmarks: np.ndarray, radius: float,
          nearest: int = 2, rates: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:

@@ -54,6 +54,7 @@ class StoredProgram:
         program.__name__ = program.__qualname__ = f"{name}_{_digest((key, _environment()))[:16]}"
         self.jitted = jax.jit(program)
         self._compiled: dict[tuple, Any] = {}
+        self._unfiled: set[tuple] = set()
         self.loaded = 0
         self.compiled = 0
 
@@ -63,6 +64,21 @@ class StoredProgram:
         if program is None:
             program = self._compiled[signature] = self._load_or_compile(signature, args)
         return program(*args)
+
+    def ready(self, *args: Any) -> bool:
+        """Whether a binary for the arguments' signature is at hand (compiled here, or filed and loadable), compiling none."""
+        signature = _signature(args)
+        if signature in self._compiled:
+            return True
+        if signature in self._unfiled:
+            return False
+        loaded = _load(self._path(signature), args)
+        if loaded is None:
+            self._unfiled.add(signature)
+            return False
+        self.loaded += 1
+        self._compiled[signature] = loaded
+        return True
 
     def _path(self, signature: tuple) -> Path:
         digest = _digest((self.name, self.key, _printable(signature), _environment(), bool(jax.config.jax_enable_x64)))
