@@ -10,7 +10,7 @@ tamp_mj.generator.SPACE), `tight` (tests/data/tight_3x3.rddl), and `--seeds` see
 generator's `4x8`, `4x10`, `6x12` and `4x16` (16 cans). Each class runs in a process of its own,
 so the first instance of a class pays for tracing and compiling (cold: the process is new, the
 persistent JAX cache is as it is); the warm medians leave it out. A class of one instance (`tight`)
-is planned twice, the first run its cold figure and the second its warm one. Every plan is judged in
+is planned twice by each planner, jaxplan's first run its cold figure and the second runs the warm ones. Every plan is judged in
 pyRDDLGym. KEY=VALUE pairs are jaxplan options (time_limit is set by --time-limit).
 
 The random row: 10 open-loop plans of 200 steps per instance from the `random` planner (one
@@ -91,7 +91,9 @@ def worker(args) -> None:
     paths = instances(args.worker, Path(args.folder), args.seeds, args.space_seeds)
     cold = None
     if len(paths) == 1:
-        # A class of one instance has no warm instance to measure: plan it once first, and report that run as the cold one.
+        # A class of one instance has no warm instance to measure: plan it once first with each planner (the
+        # reference's first call pays for its imports too), and report jaxplan's first run as the cold one.
+        reference(load_problem(paths[0]), None, 0, {})
         started = time.perf_counter()
         jaxplan(load_problem(paths[0]), None, 0, dict(options))
         cold = time.perf_counter() - started
