@@ -28,6 +28,9 @@ def slow(spec):
     return {"x": spec["x"]}
 
 
+SLOW_RUNS = 200
+
+
 def slow_specs(scale):
-    """Thirty slow runs."""
-    return [{"x": i} for i in range(30)]
+    """Slow runs: half a minute's work on two processes, so that an interrupt lands in the middle even on a loaded machine."""
+    return [{"x": i} for i in range(SLOW_RUNS)]
