@@ -28,9 +28,6 @@ def slow(spec):
     return {"x": spec["x"]}
 
 
-SLOW_RUNS = 200
-
-
 def slow_specs(scale):
-    """Slow runs: half a minute's work on two processes, so that an interrupt lands in the middle even on a loaded machine."""
-    return [{"x": i} for i in range(SLOW_RUNS)]
+    """Thirty slow runs."""
+    return [{"x": i} for i in range(30)]

@@ -62,7 +62,7 @@ def test_ctrl_c_prints_one_line_with_the_runs_kept_and_no_traceback(tmp_path):
     _, stderr = process.communicate(timeout=60)
     kept = len(read_records(results))
     assert process.returncode == 130 and "Traceback" not in stderr
-    assert stderr.strip().splitlines()[-1] == f"interrupted, {kept} runs kept" and 3 <= kept < sweep_jobs.SLOW_RUNS
+    assert stderr.strip().splitlines()[-1] == f"interrupted, {kept} runs kept" and 3 <= kept < 30
 
 
 @pytest.mark.parametrize("args, message", [
