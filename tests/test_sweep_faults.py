@@ -46,6 +46,8 @@ def test_a_cut_off_last_line_is_removed_from_the_results_file_on_resume(tmp_path
 
 def test_ctrl_c_prints_one_line_with_the_runs_kept_and_no_traceback(tmp_path):
     code = (
+        # Ctrl-C handled as in a terminal, even where the shell that started the tests ignores it (a background job).
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
         "import sys; sys.path.insert(0, 'tests'); import sweep_jobs; from tamp_mj.experiments import __main__ as m; "
         "m.EXPERIMENTS['slow'] = (sweep_jobs.slow_specs, sweep_jobs.slow); "
         f"sys.exit(m.main(['run', '--only', 'slow', '--processes', '2', '--out', {str(tmp_path)!r}]))"
