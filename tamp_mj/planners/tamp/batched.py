@@ -59,7 +59,7 @@ class BatchedProgram:
         return self.small
 
 
-def _padded(batched: tuple, begin: int, size: int) -> list:
+def _padded(batched: tuple, begin: int, size: int) -> tuple:
     """Rows begin..begin+size of every leaf, the last row repeated where fewer are left."""
     def cut(x):
         part = x[begin:begin + size]
