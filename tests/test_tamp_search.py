@@ -22,7 +22,7 @@ from tamp_mj.planners.tamp.plan import Step, after
 from tamp_mj.planners.tamp.can_storage_heuristic import CanStorageTransfers
 from tamp_mj.planners.tamp.planner import plan_task
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
-from tamp_mj.planners.tamp.search import Attempt, Node
+from tamp_mj.planners.tamp.search import Attempt, Node, Search
 from tamp_mj.planners.tamp.task import Task
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -81,12 +81,10 @@ def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_that_spen
     assert search["stopped"] == "budget spent (60 expansions)"
 
 
-def test_attempts_spread_then_break_ties_at_random_and_every_other_one_commits_to_the_next_cheapest_alternative():
-    order = [2, 0, 1]
-    attempts = [Attempt(i, 0, None, True, order) for i in range(7)]
+def test_attempts_spread_then_break_ties_at_random():
+    attempts = [Attempt(i, 0, None, True) for i in range(7)]
     assert all(a.spreads for a in attempts)
     assert [a.randomised for a in attempts] == [False] + [True] * 6
-    assert [a.commit for a in attempts] == [None, None, 0, None, 1, None, 2]
     plain_first = [Attempt(i, 0, None, False, None) for i in range(3)]
     assert [(a.spreads, a.randomised, a.commit) for a in plain_first] == [(False, False, None), (True, True, None),
                                                                         (True, True, None)]
@@ -94,6 +92,16 @@ def test_attempts_spread_then_break_ties_at_random_and_every_other_one_commits_t
     # The farthest placement first, then fewer steps (deterministic) or at random; a plain attempt: fewer steps.
     assert attempts[0].tie(node) == (-2.0, 5.0) and plain_first[0].tie(node) == (0.0, 5.0)
     assert attempts[1].tie(node)[0] == -2.0 and 0.0 <= attempts[1].tie(node)[1] < 1.0
+
+
+def test_attempts_after_the_first_two_commit_to_each_alternative_once_then_every_other_time_to_the_closest():
+    order = [2, 0, 1]  # alternatives, cheapest at the start first
+    assert [Search._committed_to(i, order, {}) for i in range(6)] == [None, None, 0, 1, 2, 0]
+    lowest = {2: 5.0, 0: 9.0, 1: 2.0}
+    # From attempt 6 on, the even ones go to the alternative that came closest (1), the odd ones on in turn.
+    assert [Search._committed_to(i, order, lowest) for i in range(5, 10)] == [0, 1, 2, 1, 1]
+    assert Search._committed_to(6, order, {0: 2.0, 1: 2.0}) == 0  # the cheaper at the start among equals
+    assert Search._committed_to(4, None, lowest) is None
 
 
 def test_both_heuristics_give_one_alternative_per_shelf_whose_least_is_h():

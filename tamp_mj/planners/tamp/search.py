@@ -72,21 +72,21 @@ class Attempt:
     the arm happens to be, a spreading one also tries it elsewhere, ranked alike, the
     farthest placement first. With `spread_first`, every attempt spreads: attempt 0 breaks
     the remaining ties by fewer steps, later ones at random; without it, attempt 0 is plain
-    and every later one spreads at random. Attempts 2, 4, 6, ... commit to one alternative
-    of the goal each (`commit`, an index into the heuristic's `alternatives`: a target
-    shelf), the second cheapest at the start first: where the cheapest alternative needs
-    what h does not count (cans moved out of the way), another one may not. `bound` is the
-    best plan's length so far: no state as far from the start is kept.
+    and every later one spreads at random. `commit` is the alternative of the goal (an index
+    into the heuristic's `alternatives`: a target shelf) the attempt is committed to, or None
+    (`Search._committed_to` chooses it). `bound` is the best plan's length so far: no state as far
+    from the start is kept. `lowest` is the lowest h the attempt reached.
     """
 
     def __init__(self, index: int, seed: int, bound: int | None, spread_first: bool = True,
-                 order: list[int] | None = None) -> None:
+                 commit: int | None = None) -> None:
         self.index = index
         self.bound = bound
         self.spreads = spread_first or index > 0
         self.randomised = index >= 1
-        self.commit = order[(index // 2) % len(order)] if order and index >= 2 and index % 2 == 0 else None
+        self.commit = commit
         self.rng = np.random.default_rng((seed, index))
+        self.lowest = np.inf
 
     def tie(self, node: Node) -> tuple[float, float]:
         """The tie-breaker among entries of equal h: the farthest spread placement first (spreading attempts), then
@@ -181,10 +181,14 @@ class Search:
         first_plan = None
         attempts: list[dict] = []
         order = self._alternatives(start)
+        lowest: dict[int, float] = {}  # per alternative, the lowest h its committed attempts reached
         while True:
             bound = best.g if best is not None else None
-            attempt = Attempt(len(attempts), self.seed, bound, self.options.spread_first, order)
+            attempt = Attempt(len(attempts), self.seed, bound, self.options.spread_first,
+                              self._committed_to(len(attempts), order, lowest))
             goal, stopped = self._attempt(start, attempt, deadline, started)
+            if attempt.commit is not None:
+                lowest[attempt.commit] = min(lowest.get(attempt.commit, np.inf), attempt.lowest)
             attempts.append({"stopped": stopped, "steps": goal.g if goal is not None else None}
                             | ({"committed": attempt.commit} if attempt.commit is not None else {}))
             if goal is not None and (best is None or goal.g < best.g):
@@ -212,6 +216,23 @@ class Search:
                                       "model's trace and compile" if stage == GRADIENT else "one stage ran long"}
         raise SearchFailed(f"{self.task.instance_path}: the search found no plan: {reason} "
                            f"({counts[EXPAND]} states expanded in {seconds:.1f} s, {len(attempts)} attempts)", info)
+
+    @staticmethod
+    def _committed_to(index: int, order: list[int] | None, lowest: dict[int, float]) -> int | None:
+        """The alternative attempt `index` commits to: none for attempts 0 and 1; then every alternative once, the
+        second cheapest at the start first and the cheapest last; after that, every other attempt the one whose
+        committed attempts came closest to it (the lowest h; the cheaper at the start among equals), and the next in
+        turn between them.
+
+        Where the cheapest alternative needs what h does not count (cans moved out of the way), the
+        uncommitted attempts stall on it, and another alternative may not. Which one, and whether its
+        attempt gets through, depends on the samples it draws: the one that came closest gets more
+        tries than the others, none is left out."""
+        if not order or index < 2:
+            return None
+        if index < 2 + len(order) or index % 2 or not lowest:
+            return order[(index - 1) % len(order)]
+        return min(lowest, key=lambda alternative: (lowest[alternative], order.index(alternative)))
 
     def _alternatives(self, start: State) -> list[int] | None:
         """The heuristic's alternatives of the goal, cheapest at `start` first; None where it has none."""
@@ -250,6 +271,7 @@ class Search:
         gradient_queue: list = []
         seen = {state_key(task, start): 0}
         best_h, since_better = root.h, 0
+        attempt.lowest = best_h
         last_report = time.perf_counter()
         stall = self.options.stall if self.options.restarts else None
         while frontier or gradient_queue:
@@ -285,6 +307,7 @@ class Search:
                 seen[key] = child.g
                 if child.h < best_h:
                     best_h, since_better = child.h, 0
+                    attempt.lowest = best_h
                 heapq.heappush(frontier, (child.h, 0, attempt.tie(child), next(counter), EXPAND, child))
             for node in batch:
                 follow_up = self._follow_up(node)
