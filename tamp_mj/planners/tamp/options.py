@@ -38,7 +38,7 @@ class TampOptions:
     variants: bool = _option(True, boolean(
         "once the search comes back to a state, also try moves before the booleans that work without one"))
     restarts: bool = _option(True, boolean(
-        "where the search stalls, restart it from the start: ties broken at random, every other attempt committed to a goal alternative"))
+        "where the search stalls, restart it from the start: ties broken at random, from the third attempt on committed to a goal alternative"))
     stall: int = _option(30, integer("expansions without a better h after which an attempt counts as stalled", 1, 10**7))
     spread_first: bool = _option(True, boolean(
         "the first attempt already spreads placements (farthest first, then fewer steps); off: the first is plain"))
