@@ -48,8 +48,11 @@ class BatchedProgram:
         """Whether this call runs at SMALL_BATCH rows: decided once, where the small binary is at hand or has paid."""
         if self.small is not None:
             return self.small
-        small_args = (constants, *_padded(batched, 0, SMALL_BATCH), *shared)
         self._small_calls += 1
+        # A filed binary is looked for at the first small call only: until this process compiles one, none appears.
+        if 1 < self._small_calls < SMALL_CALLS:
+            return False
+        small_args = (constants, *_padded(batched, 0, SMALL_BATCH), *shared)
         if self._small_calls < SMALL_CALLS and not self.program.ready(*small_args):
             return False
         small = jax.tree_util.tree_leaves(self.program(*small_args))

@@ -270,8 +270,7 @@ class Search:
         # cheap frontier runs dry.
         gradient_queue: list = []
         seen = {state_key(task, start): 0}
-        best_h, since_better = root.h, 0
-        attempt.lowest = best_h
+        attempt.lowest, since_better = root.h, 0
         last_report = time.perf_counter()
         stall = self.options.stall if self.options.restarts else None
         while frontier or gradient_queue:
@@ -305,9 +304,8 @@ class Search:
                 if key in seen and seen[key] <= child.g:
                     continue
                 seen[key] = child.g
-                if child.h < best_h:
-                    best_h, since_better = child.h, 0
-                    attempt.lowest = best_h
+                if child.h < attempt.lowest:
+                    attempt.lowest, since_better = child.h, 0
                 heapq.heappush(frontier, (child.h, 0, attempt.tie(child), next(counter), EXPAND, child))
             for node in batch:
                 follow_up = self._follow_up(node)
@@ -319,7 +317,7 @@ class Search:
             if self.options.progress and time.perf_counter() - last_report > 2.0:
                 last_report = time.perf_counter()
                 print(f"[jaxplan] search: attempt {attempt.index}, {counts[EXPAND]} expanded, {self._generated} generated, "
-                      f"best h {best_h:g}, {last_report - started:.1f} s", file=sys.stderr)
+                      f"best h {attempt.lowest:g}, {last_report - started:.1f} s", file=sys.stderr)
         return None, EMPTY
 
     def _follow_up(self, node: Node) -> tuple[int, str] | None:

@@ -54,7 +54,6 @@ class StoredProgram:
         program.__name__ = program.__qualname__ = f"{name}_{_digest((key, _environment()))[:16]}"
         self.jitted = jax.jit(program)
         self._compiled: dict[tuple, Any] = {}
-        self._unfiled: set[tuple] = set()
         self.loaded = 0
         self.compiled = 0
 
@@ -70,11 +69,8 @@ class StoredProgram:
         signature = _signature(args)
         if signature in self._compiled:
             return True
-        if signature in self._unfiled:
-            return False
         loaded = _load(self._path(signature), args)
         if loaded is None:
-            self._unfiled.add(signature)
             return False
         self.loaded += 1
         self._compiled[signature] = loaded
