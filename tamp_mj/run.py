@@ -2,32 +2,27 @@
 
 from __future__ import annotations
 
-import os
+import sys
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Sequence
 
-# Off-screen rendering needs no display; set before anything imports MuJoCo.
-os.environ.setdefault("MUJOCO_GL", "egl")
+import numpy as np
 
-import sys  # noqa: E402
-import time  # noqa: E402
-from dataclasses import dataclass, field, replace  # noqa: E402
-from pathlib import Path  # noqa: E402
-from typing import Any, Sequence  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-from tamp_mj import interrupts  # noqa: E402
-from tamp_mj.abstraction import read_fluents  # noqa: E402
-from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode  # noqa: E402
-from tamp_mj.errors import TampError, UsageError  # noqa: E402
-from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate  # noqa: E402
-from tamp_mj.output_dir import ARTIFACTS, OutputDir, write_json  # noqa: E402
-from tamp_mj.planners import get_planner  # noqa: E402
-from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text  # noqa: E402
-from tamp_mj.problem import Problem, load_problem  # noqa: E402
-from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path  # noqa: E402
-from tamp_mj.realisable import plan_for_arm  # noqa: E402
-from tamp_mj.arms import ARMS, RUN_ARM  # noqa: E402
-from tamp_mj.scene import build_scene  # noqa: E402
+from tamp_mj import interrupts
+from tamp_mj.abstraction import read_fluents
+from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode
+from tamp_mj.errors import TampError, UsageError
+from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate
+from tamp_mj.output_dir import ARTIFACTS, OutputDir, write_json
+from tamp_mj.planners import get_planner
+from tamp_mj.planners.options import FALSE_WORDS, TRUE_WORDS, Option, boolean, choice, integer, schema_of, text
+from tamp_mj.problem import Problem, load_problem
+from tamp_mj.rddl_files import DOMAINS, domain_path, instance_path
+from tamp_mj.realisable import plan_for_arm
+from tamp_mj.arms import ARMS, RUN_ARM
+from tamp_mj.scene import build_scene
 
 USAGE = (
     "usage: python -m tamp_mj.run [instance=0..3|PATH] [--plan reference|jaxplan|jaxplan-guided|jaxplan-paper] "

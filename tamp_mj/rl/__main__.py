@@ -3,19 +3,16 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
 from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # the physics environment renders nothing here, but MuJoCo may load GL
-
-from tamp_mj import interrupts  # noqa: E402
-from tamp_mj.errors import TampError, UsageError  # noqa: E402
-from tamp_mj.planners.options import Option, choice, integer, real, text  # noqa: E402
-from tamp_mj.rl.algorithms import HYPERPARAMETERS  # noqa: E402
-from tamp_mj.rddl_files import DOMAINS  # noqa: E402
+from tamp_mj import interrupts
+from tamp_mj.errors import TampError, UsageError
+from tamp_mj.planners.options import Option, choice, integer, real, text
+from tamp_mj.rl.algorithms import HYPERPARAMETERS
+from tamp_mj.rddl_files import DOMAINS
 
 if TYPE_CHECKING:
     from tamp_mj.rl.train import RunConfig
