@@ -1,4 +1,4 @@
-"""The passes over a found plan: tidying keeps only what changes the outcome, merging chains steps that commute."""
+"""The passes over a found plan: tidying keeps only what changes the outcome, cutting drops detours and loops, merging chains steps that commute."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from tamp_mj.planners.tamp.compiled import cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.plan import Step, after, branch_goal_steps, rollout, same_state, trajectory
 from tamp_mj.planners.tamp.planner import _last_plans, plan_task
-from tamp_mj.planners.tamp.postprocess import fold_moves, merge_concurrent, shorten, tidy_moves
+from tamp_mj.planners.tamp.postprocess import cut_loops, fold_moves, merge_concurrent, shorten, tidy_moves
 from tamp_mj.planners.tamp.task import Task
 
 from lights import lights_task
@@ -52,6 +52,26 @@ def test_a_plan_that_earns_the_reward_before_its_shortest_last_macro_is_judged_w
     expected = rollout(dynamics, task.initial, plans).goal_step
     assert expected[candidates.index((2, 3))] is not None
     assert branch_goal_steps(dynamics, task.initial, steps, branches) == expected
+
+
+def test_cutting_loops_drops_the_steps_between_two_visits_of_a_state_and_keeps_the_goal_where_it_was(tmp_path):
+    task = lights_task(tmp_path, "abcd")
+    dynamics = _dynamics(task)
+    flip = {b.grounded: b for b in task.booleans}
+    b, c, d = (Step(booleans=(flip[f"flip___{name}"],)) for name in "bcd")
+    looped = [b, c, c, d, b, b, c]  # c twice and b twice come back to where they started
+    assert rollout(dynamics, task.initial, [looped]).goal_step[0] == len(looped)
+    assert cut_loops(dynamics, task.initial, looped) == [b, d, c]
+
+
+def test_a_return_to_a_state_after_the_goal_is_no_loop_to_cut(tmp_path):
+    task = lights_task(tmp_path, "abcd")
+    dynamics = _dynamics(task)
+    flip = {b.grounded: b for b in task.booleans}
+    b, c, d = (Step(booleans=(flip[f"flip___{name}"],)) for name in "bcd")
+    plan = [b, d, c, c]  # the goal at the third step; the fourth returns to the state before it
+    assert rollout(dynamics, task.initial, [plan]).goal_step[0] == 3
+    assert cut_loops(dynamics, task.initial, plan) == plan
 
 
 def test_three_commuting_flips_merge_into_one_step_and_a_repeated_flip_pair_is_dropped_by_tidying(tmp_path):

@@ -16,7 +16,7 @@ from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.exact_check import judge
 from tamp_mj.planners.tamp.options import OPTIONS, TampOptions
 from tamp_mj.planners.tamp.plan import Step, rollout, same_state, trajectory
-from tamp_mj.planners.tamp.postprocess import fold_moves, merge_concurrent, shorten, tidy_moves
+from tamp_mj.planners.tamp.postprocess import merge_concurrent, polish, tidy_moves
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
 from tamp_mj.planners.tamp.search import Search, SearchFailed
@@ -74,11 +74,10 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}
         raise
     first_plan = time.perf_counter() - started
-    macros = shorten(dynamics, start, search.macros) if opts.shorten else search.macros
-    steps = tidy_moves(dynamics, start, [s for m in macros for s in m])
-    folded = fold_moves(dynamics, start, steps) if opts.shorten else steps
-    if len(folded) < len(steps):  # a folded move may carry a component the exact model ignores
-        steps = tidy_moves(dynamics, start, folded)
+    if opts.shorten:
+        steps = polish(dynamics, start, search.macros)
+    else:
+        steps = tidy_moves(dynamics, start, search.steps)
     log(f"search plan: {len(search.steps)} steps ({len(steps)} after shortening), "
         f"{search.expanded} states expanded in {search.seconds:.1f} s")
     info: dict[str, Any] = {

@@ -58,6 +58,49 @@ def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step
     return tidied
 
 
+def polish(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) -> list[Step]:
+    """The found plan with its detours cut (`shorten`) and its moves tidied and folded (`fold_moves`); after a fold,
+    its loops cut (`cut_loops`) and folded again until neither makes it shorter.
+
+    A fold can leave a loop that no cut of the search's macro steps could take: the arm
+    sent to another shelf and back, where what it did there is folded away."""
+    steps = tidy_moves(dynamics, start, [s for m in shorten(dynamics, start, macros) for s in m])
+    while True:
+        folded = fold_moves(dynamics, start, steps)
+        if len(folded) == len(steps):
+            return steps
+        # A folded move may carry a component the exact model ignores.
+        steps = tidy_moves(dynamics, start, folded)
+        cut = cut_loops(dynamics, start, steps)
+        if len(cut) == len(steps):
+            return steps
+        steps = cut
+
+
+def cut_loops(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
+    """The plan without the steps between two visits of one state, the latest return to each state first; only
+    visits before the goal count, so that every later step acts as before and the goal is earned where it was."""
+    task = dynamics.task
+    states, goal = trajectory(dynamics, start, steps)
+    end = len(steps) if goal is None else goal
+    # Rounded values find the candidates in one pass; same_state decides.
+    last = {_rounded(task, state): j for j, state in enumerate(states[:end])}
+    kept, i = [], 0
+    while i < end:
+        back = last[_rounded(task, states[i])]
+        if back > i and same_state(task, states[i], states[back]):
+            i = back
+            continue
+        kept.append(steps[i])
+        i += 1
+    return kept + steps[end:]
+
+
+def _rounded(task, state: State) -> bytes:
+    """A state's values rounded well above SAME's tolerance, as bytes."""
+    return b"|".join(np.round(np.asarray(state[n], float), 9).tobytes() for n in task.state_names)
+
+
 def _zero(move: np.ndarray, dims: frozenset) -> np.ndarray:
     """`move` with the components `dims` set to zero."""
     zeroed = move.copy()

@@ -277,12 +277,13 @@ class MoveProposer:
         per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
         per_row = np.concatenate([per_row, np.full(size - len(per_row), per_row[-1])])
         variants = snap(dyn, states, final, landmarks, self.snap_radius, rates=(base[per_row], rates[per_row]))
-        count = variants.shape[1]
-        valid = ~np.isnan(variants).any(axis=2)
-        repeat = lambda tree: {n: np.repeat(v, count, axis=0) for n, v in tree.items()}
-        works = dyn.macro(repeat(states), np.nan_to_num(variants).reshape(size * count, -1), repeat(booleans),
-                          np.repeat(has_boolean, count))[0].reshape(size, count)
-        return variants, works & valid
+        # Only the variants that reached a landmark are judged: the others are no moves at all.
+        rows, columns = np.nonzero(~np.isnan(variants).any(axis=2))
+        works = np.zeros(variants.shape[:2], bool)
+        if len(rows):
+            works[rows, columns] = dyn.macro({n: v[rows] for n, v in states.items()}, variants[rows, columns],
+                                             {n: v[rows] for n, v in booleans.items()}, has_boolean[rows])[0]
+        return variants, works
 
     def _choose(self, moves, objective, works, snapped, snapped_works, alone: bool) -> list[Proposal]:
         """The moves to return for one request.
