@@ -5,21 +5,31 @@ when the model has them and `domain_heuristic` is on, and the generic RewardDist
 otherwise. For each candidate target shelf it counts the steps to deliver a held can
 (retract, change shelf, extend, put down, as needed) and, per can still elsewhere, a
 full transfer; the first transfer is cheaper when the arm is already at that can's
-shelf. The smallest count over target shelves is h; `alternatives` gives every shelf's count,
-for a search attempt that commits to one target.
+shelf. A target shelf on which the cans still to come no longer fit (`shelf_packing.fits`)
+costs MOVED_ASIDE steps more: a can must be moved out of their way first. The smallest
+count over target shelves is h; `alternatives` gives every shelf's count, for a search
+attempt that commits to one target.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from tamp_mj.planners.tamp.shelf_packing import ShelfGeometry, fits
 from tamp_mj.planners.tamp.task import Task
 
-FLUENTS = ("on-shelf", "holding", "working-shelf", "y_position_a")
+FLUENTS = ("on-shelf", "holding", "working-shelf", "y_position_a", "x_position_c", "y_position_c")
+NON_FLUENTS = ("MIN_X", "MAX_X", "MIN_Y", "MAX_Y", "SIZE_X_a", "SIZE_X_c", "SIZE_Y_c", "EPSILON")
 
 # Steps of one full transfer from the target shelf: retract, change shelf, extend,
 # move + pick up, retract, change shelf, extend, put down.
 TRANSFER = 9
+
+# Steps of moving a can out of the way on the shelf the arm is at: move + pick up, move + put down.
+MOVED_ASIDE = 4
+
+# Can positions are compared to this many decimals in the packing cache's keys.
+KEY_DECIMALS = 9
 
 
 class CanStorageTransfers:
@@ -28,12 +38,18 @@ class CanStorageTransfers:
     name = "can_storage"
 
     def __init__(self, task: Task) -> None:
-        self.front = float(task.non_fluents["MIN_Y"])
+        nf = task.non_fluents
+        self.front = float(nf["MIN_Y"])
+        self.shelf = ShelfGeometry(float(nf["MIN_X"]), float(nf["MAX_X"]), self.front, float(nf["MAX_Y"]),
+                                   float(nf["SIZE_X_a"]), float(nf["EPSILON"]))
+        self.sizes = np.stack([np.asarray(nf["SIZE_X_c"], float), np.asarray(nf["SIZE_Y_c"], float)], axis=1)
+        # A shelf's verdict depends only on the cans on it and where: most children of a state share it.
+        self._fits: dict[bytes, bool] = {}
 
     @staticmethod
     def applies(task: Task) -> bool:
-        """Whether the task has can_storage's fluents."""
-        return all(name in task.state_names for name in FLUENTS) and "MIN_Y" in task.non_fluents
+        """Whether the task has can_storage's fluents and non-fluents."""
+        return all(name in task.state_names for name in FLUENTS) and all(name in task.non_fluents for name in NON_FLUENTS)
 
     def __call__(self, states) -> np.ndarray:
         """The steps to the cheapest target shelf, per state."""
@@ -58,5 +74,21 @@ class CanStorageTransfers:
             first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
             first = np.where(holding, TRANSFER, first)
             cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
+            cost += np.where(count > 0, MOVED_ASIDE * ~self._packable(states, on[:, :, target]), 0)
             costs.append(cost)
         return np.stack(costs, axis=1)
+
+    def _packable(self, states, on_target: np.ndarray) -> np.ndarray:
+        """Per state, whether the cans not on the target shelf still fit on it beside those that are."""
+        xs = np.asarray(states["x_position_c"], dtype=float)
+        ys = np.asarray(states["y_position_c"], dtype=float)
+        verdicts = np.ones(len(on_target), bool)
+        for row, there in enumerate(on_target):
+            key = there.tobytes() + np.round(np.where(there, xs[row], 0.0), KEY_DECIMALS).tobytes() \
+                + np.round(np.where(there, ys[row], 0.0), KEY_DECIMALS).tobytes()
+            verdict = self._fits.get(key)
+            if verdict is None:
+                placed = np.column_stack([xs[row, there], ys[row, there], self.sizes[there]])
+                verdict = self._fits[key] = fits(self.shelf, placed, self.sizes[~there])
+            verdicts[row] = verdict
+        return verdicts

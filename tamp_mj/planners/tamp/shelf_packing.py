@@ -1,0 +1,70 @@
+"""Whether the cans still to come fit on a shelf, each carried straight in from its front: the can_storage heuristic's look-ahead.
+
+In can_storage the arm enters a shelf at its front edge and cannot pass a can in its
+way, across or in depth: a can is put down at the end of a free column, no deeper than
+the first can in that column. Filling a shelf's front first can therefore leave room that
+no can still to come can reach. `fits` packs the cans to come one by one, the widest
+first, each as deep as its column lets it go and flush against a side where one is at
+hand; where it finds no column for one of them, the shelf needs a can moved out of the
+way first. It is a greedy test: a cleverer order of placements may fit where it does not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+# Edges closer than this (RDDL units) touch without overlapping.
+TOUCH = 1e-9
+
+
+@dataclass(frozen=True)
+class ShelfGeometry:
+    """A shelf's bounds, the arm's width and how far ahead of the arm's tip a held can may sit (RDDL units)."""
+
+    min_x: float
+    max_x: float
+    min_y: float
+    max_y: float
+    arm_width: float
+    reach: float
+
+
+def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray) -> bool:
+    """Whether every can of `coming` (rows of width, depth) can be put down in turn beside the `placed` ones (rows of
+    x, y, width, depth; x and y the corner nearest the shelf's origin)."""
+    boxes = np.asarray(placed, dtype=float).reshape(-1, 4)
+    order = np.lexsort((-np.asarray(coming)[:, 1], -np.asarray(coming)[:, 0])) if len(coming) else []
+    for width, depth in np.asarray(coming, dtype=float)[order]:
+        spot = deepest_spot(shelf, boxes, width, depth)
+        if spot is None:
+            return False
+        boxes = np.vstack([boxes, [spot[0], spot[1], width, depth]])
+    return True
+
+
+def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: float) -> tuple[float, float] | None:
+    """Where a can of `width` x `depth` goes deepest among `boxes`, carried straight in: (x, y), the leftmost of the
+    deepest; None where no column lets it in."""
+    # Left edges worth trying: the shelf's sides and flush against every placed can.
+    xs = np.concatenate([[shelf.min_x, shelf.max_x - width], boxes[:, 0] + boxes[:, 2], boxes[:, 0] - width])
+    # The arm holds the can centred under it, and must stay on the shelf too.
+    arm = xs + 0.5 * (width - shelf.arm_width)
+    inside = ((xs >= shelf.min_x - TOUCH) & (xs + width <= shelf.max_x + TOUCH)
+              & (arm >= shelf.min_x - TOUCH) & (arm + shelf.arm_width <= shelf.max_x + TOUCH))
+    xs, arm = xs[inside], arm[inside]
+    if not len(xs):
+        return None
+    left, right = boxes[None, :, 0], boxes[None, :, 0] + boxes[None, :, 2]
+    front = boxes[None, :, 1]
+    in_column = (xs[:, None] < right - TOUCH) & (left < xs[:, None] + width - TOUCH)
+    in_arm_path = (arm[:, None] < right - TOUCH) & (left < arm[:, None] + shelf.arm_width - TOUCH)
+    # A can in the column stops the carried can at its front; one only in the arm's path stops the
+    # arm's tip there, with the carried can at most `reach` ahead of it.
+    stop = np.minimum(np.where(in_column, front - depth, np.inf), np.where(in_arm_path, front + shelf.reach, np.inf))
+    deepest = np.minimum(stop.min(axis=1, initial=np.inf), shelf.max_y - depth)
+    best = np.lexsort((xs, -deepest))[0]
+    if deepest[best] < shelf.min_y - TOUCH:
+        return None
+    return float(xs[best]), float(deepest[best])
