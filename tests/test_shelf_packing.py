@@ -48,3 +48,12 @@ def test_the_tight_instance_fits_its_cans_on_the_second_shelf_and_not_on_the_fir
     assert [bool(h._packable(states, on[:, :, shelf])[0]) for shelf in range(3)] == [False, True, True]
     # s1 holds three of the six cans: three transfers (8 + 9 + 9 steps from off the shelves) and a can moved aside.
     assert h.alternatives(states)[0, 0] == 8 + 9 + 9 + MOVED_ASIDE
+
+
+def test_a_held_can_carried_far_ahead_of_the_arm_needs_that_much_more_free_depth():
+    # A 3 x 3 shelf whose middle and right columns are closed at the front; the left one has 1.5 free in front of a can.
+    placed = np.array([[0.0, 1.5, 1.0, 1.0], [1.0, 0.0, 1.0, 1.0], [2.0, 0.0, 1.0, 1.0]])
+    assert fits(SQUARE, placed, np.zeros((0, 2)), held=(1.0, 1.0, 0.2))
+    assert not fits(SQUARE, placed, np.zeros((0, 2)), held=(1.0, 1.0, 0.8))
+    # Picked up at its front edge, the same can would fit: a can still to come is taken as picked up so.
+    assert fits(SQUARE, placed, [UNIT])

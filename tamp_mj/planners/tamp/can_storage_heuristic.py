@@ -74,7 +74,7 @@ class CanStorageTransfers:
             first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
             first = np.where(holding, TRANSFER, first)
             cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
-            cost += np.where(count > 0, MOVED_ASIDE * ~self._packable(states, on[:, :, target]), 0)
+            cost += np.where(count + holding > 0, MOVED_ASIDE * ~self._packable(states, on[:, :, target]), 0)
             costs.append(cost)
         return np.stack(costs, axis=1)
 
@@ -82,13 +82,20 @@ class CanStorageTransfers:
         """Per state, whether the cans not on the target shelf still fit on it beside those that are."""
         xs = np.asarray(states["x_position_c"], dtype=float)
         ys = np.asarray(states["y_position_c"], dtype=float)
+        held = np.asarray(states["holding"], dtype=bool)
+        # How far ahead of the arm's tip a held can sits (fixed when it was picked up).
+        ahead = ys - np.asarray(states["y_position_a"], dtype=float)[:, None]
         verdicts = np.ones(len(on_target), bool)
         for row, there in enumerate(on_target):
+            carried = np.flatnonzero(held[row])
             key = there.tobytes() + np.round(np.where(there, xs[row], 0.0), KEY_DECIMALS).tobytes() \
-                + np.round(np.where(there, ys[row], 0.0), KEY_DECIMALS).tobytes()
+                + np.round(np.where(there, ys[row], 0.0), KEY_DECIMALS).tobytes() \
+                + carried.tobytes() + np.round(ahead[row, carried], KEY_DECIMALS).tobytes()
             verdict = self._fits.get(key)
             if verdict is None:
                 placed = np.column_stack([xs[row, there], ys[row, there], self.sizes[there]])
-                verdict = self._fits[key] = fits(self.shelf, placed, self.sizes[~there])
+                coming = ~there & ~held[row]
+                first = (*self.sizes[carried[0]], float(ahead[row, carried[0]])) if len(carried) else None
+                verdict = self._fits[key] = fits(self.shelf, placed, self.sizes[coming], first)
             verdicts[row] = verdict
         return verdicts

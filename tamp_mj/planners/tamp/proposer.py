@@ -95,7 +95,7 @@ class MoveProposer:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
-        most one move (the shortest working sample), for a move alone up to
+        most two moves (the shortest working sample, and the working one farthest from it), for a move alone up to
         `move_successors` of each kind. With `variants` (booleans that work without a
         move: other places to do them), up to `move_successors` of each kind for a boolean too.
         Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped.
@@ -128,6 +128,11 @@ class MoveProposer:
             chosen = (found or snapped)[:1]
             if chosen:
                 self._count(chosen[0])
+                # The farthest too: where the search comes out of a move changes what the plan can do next
+                # (how far ahead of the arm a picked-up can sits), which the shortest alone leaves to chance.
+                pool = found or snapped
+                if len(pool) > 1:
+                    chosen.append(max(pool[1:], key=lambda p: float(np.abs(p.move - chosen[0].move).sum())))
             results.append(chosen)
         return results
 

@@ -31,22 +31,29 @@ class ShelfGeometry:
     reach: float
 
 
-def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray) -> bool:
+def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray, held: tuple[float, float, float] | None = None) -> bool:
     """Whether every can of `coming` (rows of width, depth) can be put down in turn beside the `placed` ones (rows of
-    x, y, width, depth; x and y the corner nearest the shelf's origin)."""
+    x, y, width, depth; x and y the corner nearest the shelf's origin), after the `held` can (width, depth, how far
+    ahead of the arm's tip it sits) if one is held.
+
+    A can still to come is taken as picked up at its front edge; the held one enters the shelf
+    that far ahead of the tip, so it needs that much more free depth in its column."""
     boxes = np.asarray(placed, dtype=float).reshape(-1, 4)
-    order = np.lexsort((-np.asarray(coming)[:, 1], -np.asarray(coming)[:, 0])) if len(coming) else []
-    for width, depth in np.asarray(coming, dtype=float)[order]:
-        spot = deepest_spot(shelf, boxes, width, depth)
+    coming = np.asarray(coming, dtype=float).reshape(-1, 2)
+    order = np.lexsort((-coming[:, 1], -coming[:, 0]))
+    cans = ([(held[0], held[1], held[2])] if held is not None else []) + [(w, d, 0.0) for w, d in coming[order]]
+    for width, depth, ahead in cans:
+        spot = deepest_spot(shelf, boxes, width, depth, ahead)
         if spot is None:
             return False
         boxes = np.vstack([boxes, [spot[0], spot[1], width, depth]])
     return True
 
 
-def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: float) -> tuple[float, float] | None:
-    """Where a can of `width` x `depth` goes deepest among `boxes`, carried straight in: (x, y), the leftmost of the
-    deepest; None where no column lets it in."""
+def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: float,
+                 ahead: float = 0.0) -> tuple[float, float] | None:
+    """Where a can of `width` x `depth`, carried `ahead` of the arm's tip, goes deepest among `boxes`, straight in:
+    (x, y), the leftmost of the deepest; None where no column lets it in."""
     # Left edges worth trying: the shelf's sides and flush against every placed can.
     xs = np.concatenate([[shelf.min_x, shelf.max_x - width], boxes[:, 0] + boxes[:, 2], boxes[:, 0] - width])
     # The arm holds the can centred under it, and must stay on the shelf too.
@@ -65,6 +72,6 @@ def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: f
     stop = np.minimum(np.where(in_column, front - depth, np.inf), np.where(in_arm_path, front + shelf.reach, np.inf))
     deepest = np.minimum(stop.min(axis=1, initial=np.inf), shelf.max_y - depth)
     best = np.lexsort((xs, -deepest))[0]
-    if deepest[best] < shelf.min_y - TOUCH:
+    if deepest[best] < shelf.min_y + ahead - TOUCH:
         return None
     return float(xs[best]), float(deepest[best])
