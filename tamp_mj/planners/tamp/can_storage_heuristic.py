@@ -6,7 +6,7 @@ otherwise. For each candidate target shelf it counts the steps to deliver a held
 (retract, change shelf, extend, put down, as needed) and, per can still elsewhere, a
 full transfer; the first transfer is cheaper when the arm is already at that can's
 shelf. A target shelf on which the cans still to come no longer fit (`shelf_packing.fits`)
-costs MOVED_ASIDE steps more: a can must be moved out of their way first. The smallest
+costs MOVED_ASIDE steps more: a can must be moved out of their way first, or another target taken. The smallest
 count over target shelves is h; `alternatives` gives every shelf's count, for a search
 attempt that commits to one target.
 """
@@ -25,8 +25,11 @@ NON_FLUENTS = ("MIN_X", "MAX_X", "MIN_Y", "MAX_Y", "SIZE_X_a", "SIZE_X_c", "SIZE
 # move + pick up, retract, change shelf, extend, put down.
 TRANSFER = 9
 
-# Steps of moving a can out of the way on the shelf the arm is at: move + pick up, move + put down.
-MOVED_ASIDE = 4
+# What a target on which the cans to come no longer fit costs more: a transfer's steps. Moving a can out
+# of their way takes fewer (move + pick up, move + put down), but at 4 the search still took such a
+# target for the cheapest, filled its last free column and stalled there (tight_3x3: 13 of planner
+# seeds 0-15 solved within 10 s at 4, 16 of 16 at 9).
+MOVED_ASIDE = 9
 
 # Can positions are compared to this many decimals in the packing cache's keys.
 KEY_DECIMALS = 9
