@@ -46,7 +46,7 @@ def test_the_tight_instance_fits_its_cans_on_the_second_shelf_and_not_on_the_fir
     states = batch_states([task.initial], task.state_names, 1)
     on = np.asarray(states["on-shelf"], bool)
     assert [bool(h._packable(states, on[:, :, shelf])[0]) for shelf in range(3)] == [False, True, True]
-    # s1 holds three of the six cans: three transfers (8 + 9 + 9 steps from off the shelves) and a can moved aside.
+    # s1 holds three of the six cans: three transfers (8 + 9 + 9 steps from off the shelves), and more as they do not fit.
     assert h.alternatives(states)[0, 0] == 8 + 9 + 9 + MOVED_ASIDE
 
 
