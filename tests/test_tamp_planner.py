@@ -229,11 +229,11 @@ def test_a_search_out_of_time_raises_a_planning_error_carrying_what_it_spent_and
 
     task = _task(load_problem(str(PACKAGE.parents[2] / "tests" / "data" / "tight_3x3.rddl")))
     with pytest.raises(PlanningError, match="time limit") as failure:
-        # tight_3x3 takes the search about 2 s warm: a second is well short of a plan.
-        plan_task(task, None, 0, {"progress": False, "time_limit": 1.0})
+        # tight_3x3 takes the search about a second warm (seed 0: 82 states in two attempts): a fifth is well short of a plan.
+        plan_task(task, None, 0, {"progress": False, "time_limit": 0.2})
     info = failure.value.info
-    assert info["search"]["stopped"] == "time limit of 1 s reached" and info["search"]["expanded"] > 0
-    assert 1.0 <= info["search"]["seconds"] < 2.0
+    assert info["search"]["stopped"] == "time limit of 0.2 s reached" and info["search"]["expanded"] > 0
+    assert 0.2 <= info["search"]["seconds"] < 1.2
     assert info["proposer"]["sampled"] > 0
 
 

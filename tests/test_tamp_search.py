@@ -81,7 +81,7 @@ def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_that_spen
     assert search["stopped"] == "budget spent (60 expansions)"
 
 
-def test_attempts_spread_then_break_ties_at_random():
+def test_attempt_0_breaks_ties_by_fewer_steps_then_the_farthest_placement_and_later_attempts_spread_then_at_random():
     attempts = [Attempt(i, 0, None, True) for i in range(7)]
     assert all(a.spreads for a in attempts)
     assert [a.randomised for a in attempts] == [False] + [True] * 6
@@ -89,8 +89,8 @@ def test_attempts_spread_then_break_ties_at_random():
     assert [(a.spreads, a.randomised, a.commit) for a in plain_first] == [(False, False, None), (True, True, None),
                                                                         (True, True, None)]
     node = Node({}, 5, 1.0, None, (), displacement=2.0)
-    # The farthest placement first, then fewer steps (deterministic) or at random; a plain attempt: fewer steps.
-    assert attempts[0].tie(node) == (-2.0, 5.0) and plain_first[0].tie(node) == (0.0, 5.0)
+    # Attempt 0: fewer steps, then the farthest placement (none in a plain one); later ones: the farthest, then at random.
+    assert attempts[0].tie(node) == (5.0, -2.0) and plain_first[0].tie(node) == (5.0, 0.0)
     assert attempts[1].tie(node)[0] == -2.0 and 0.0 <= attempts[1].tie(node)[1] < 1.0
 
 

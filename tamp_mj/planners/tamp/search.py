@@ -71,8 +71,9 @@ class Attempt:
     few moves before it (`Search._spread`): where a plain attempt puts a can down where
     the arm happens to be, a spreading one also tries it elsewhere, ranked alike, the
     farthest placement first. With `spread_first`, every attempt spreads: attempt 0 breaks
-    the remaining ties by fewer steps, later ones at random; without it, attempt 0 is plain
-    and every later one spreads at random. `commit` is the alternative of the goal (an index
+    ties by fewer steps first (a can put down where the arm stands before one carried
+    further; the heuristic sees a placement that leaves no room for the cans to come),
+    later ones by the farthest placement, then at random; without it, attempt 0 is plain. `commit` is the alternative of the goal (an index
     into the heuristic's `alternatives`: a target shelf) the attempt is committed to, or None
     (`Search._committed_to` chooses it). `bound` is the best plan's length so far: no state as far
     from the start is kept. `lowest` is the lowest h the attempt reached.
@@ -89,10 +90,12 @@ class Attempt:
         self.lowest = np.inf
 
     def tie(self, node: Node) -> tuple[float, float]:
-        """The tie-breaker among entries of equal h: the farthest spread placement first (spreading attempts), then
-        fewer steps, or at random in a randomised attempt."""
-        first = -node.displacement if self.spreads else 0.0
-        return first, self.rng.random() if self.randomised else float(node.g)
+        """The tie-breaker among entries of equal h: in attempt 0 fewer steps, then the farthest spread placement; in a
+        randomised attempt the farthest spread placement, then at random."""
+        spread = -node.displacement if self.spreads else 0.0
+        if self.randomised:
+            return spread, self.rng.random()
+        return float(node.g), spread
 
 
 @dataclass
