@@ -6,9 +6,9 @@ otherwise. For each candidate target shelf it counts the steps to deliver a held
 (retract, change shelf, extend, put down, as needed) and, per can still elsewhere, a
 full transfer; the first transfer is cheaper when the arm is already at that can's
 shelf. A target shelf on which the cans still to come no longer fit (`shelf_packing.fits`)
-costs MOVED_ASIDE steps more: a can must be moved out of their way first, or another target taken. The smallest
-count over target shelves is h; `alternatives` gives every shelf's count, for a search
-attempt that commits to one target.
+costs MOVED_ASIDE steps more: a can must be moved out of their way first, or another
+target taken. The smallest count over target shelves is h; `alternatives` gives every
+shelf's count, for a search attempt that commits to one target.
 """
 
 from __future__ import annotations
@@ -82,7 +82,7 @@ class CanStorageTransfers:
         return np.stack(costs, axis=1)
 
     def _packable(self, states, on_target: np.ndarray) -> np.ndarray:
-        """Per state, whether the cans not on the target shelf still fit on it beside those that are."""
+        """Per state, whether the cans not on the target shelf (the held one first) still fit on it beside those that are."""
         xs = np.asarray(states["x_position_c"], dtype=float)
         ys = np.asarray(states["y_position_c"], dtype=float)
         held = np.asarray(states["holding"], dtype=bool)

@@ -73,7 +73,8 @@ class Attempt:
     farthest placement first. With `spread_first`, every attempt spreads: attempt 0 breaks
     ties by fewer steps first (a can put down where the arm stands before one carried
     further; the heuristic sees a placement that leaves no room for the cans to come),
-    later ones by the farthest placement, then at random; without it, attempt 0 is plain. `commit` is the alternative of the goal (an index
+    later ones by the farthest placement, then at random; without it, attempt 0 is plain.
+    `commit` is the alternative of the goal (an index
     into the heuristic's `alternatives`: a target shelf) the attempt is committed to, or None
     (`Search._committed_to` chooses it). `bound` is the best plan's length so far: no state as far
     from the start is kept. `lowest` is the lowest h the attempt reached.

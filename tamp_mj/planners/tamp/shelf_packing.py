@@ -31,17 +31,18 @@ class ShelfGeometry:
     reach: float
 
 
-def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray, held: tuple[float, float, float] | None = None) -> bool:
+def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray,
+         held: tuple[float, float, float] | None = None) -> bool:
     """Whether every can of `coming` (rows of width, depth) can be put down in turn beside the `placed` ones (rows of
     x, y, width, depth; x and y the corner nearest the shelf's origin), after the `held` can (width, depth, how far
     ahead of the arm's tip it sits) if one is held.
 
-    A can still to come is taken as picked up at its front edge; the held one enters the shelf
-    that far ahead of the tip, so it needs that much more free depth in its column."""
+    The held can enters the shelf that far ahead of the tip, so it needs that much more free
+    depth in its column; one still to come may be picked up where it fits (`deepest_spot`)."""
     boxes = np.asarray(placed, dtype=float).reshape(-1, 4)
     coming = np.asarray(coming, dtype=float).reshape(-1, 2)
     order = np.lexsort((-coming[:, 1], -coming[:, 0]))
-    cans = ([(held[0], held[1], held[2])] if held is not None else []) + [(w, d, 0.0) for w, d in coming[order]]
+    cans = ([(held[0], held[1], held[2])] if held is not None else []) + [(w, d, None) for w, d in coming[order]]
     for width, depth, ahead in cans:
         spot = deepest_spot(shelf, boxes, width, depth, ahead)
         if spot is None:
@@ -51,9 +52,13 @@ def fits(shelf: ShelfGeometry, placed: np.ndarray, coming: np.ndarray, held: tup
 
 
 def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: float,
-                 ahead: float = 0.0) -> tuple[float, float] | None:
+                 ahead: float | None = None) -> tuple[float, float] | None:
     """Where a can of `width` x `depth`, carried `ahead` of the arm's tip, goes deepest among `boxes`, straight in:
-    (x, y), the leftmost of the deepest; None where no column lets it in."""
+    (x, y), the leftmost of the deepest; None where no column lets it in.
+
+    A can not yet picked up (`ahead` None) may still be picked up anywhere from its front edge
+    to `reach` behind it: it is taken as entering at the front edge and as sitting `reach`
+    ahead where only the arm's path is in the way, whichever lets it in (a relaxation)."""
     # Left edges worth trying: the shelf's sides and flush against every placed can.
     xs = np.concatenate([[shelf.min_x, shelf.max_x - width], boxes[:, 0] + boxes[:, 2], boxes[:, 0] - width])
     # The arm holds the can centred under it, and must stay on the shelf too.
@@ -69,9 +74,10 @@ def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: f
     in_arm_path = (arm[:, None] < right - TOUCH) & (left < arm[:, None] + shelf.arm_width - TOUCH)
     # A can in the column stops the carried can at its front; one only in the arm's path stops the
     # arm's tip there, with the carried can at most `reach` ahead of it.
-    stop = np.minimum(np.where(in_column, front - depth, np.inf), np.where(in_arm_path, front + shelf.reach, np.inf))
+    lead = shelf.reach if ahead is None else ahead
+    stop = np.minimum(np.where(in_column, front - depth, np.inf), np.where(in_arm_path, front + lead, np.inf))
     deepest = np.minimum(stop.min(axis=1, initial=np.inf), shelf.max_y - depth)
     best = np.lexsort((xs, -deepest))[0]
-    if deepest[best] < shelf.min_y + ahead - TOUCH:
+    if deepest[best] < shelf.min_y + (ahead or 0.0) - TOUCH:
         return None
     return float(xs[best]), float(deepest[best])
