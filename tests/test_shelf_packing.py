@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tamp_mj.planners.tamp.can_storage_heuristic import MOVED_ASIDE, CanStorageTransfers
+from tamp_mj.planners.tamp.can_storage_heuristic import NO_ROOM, CanStorageTransfers
 from tamp_mj.planners.tamp.compiled import batch_states
 from tamp_mj.planners.tamp.shelf_packing import ShelfGeometry, deepest_spot, fits
 from tamp_mj.planners.tamp.task import Task
@@ -47,7 +47,7 @@ def test_the_tight_instance_fits_its_cans_on_the_second_shelf_and_not_on_the_fir
     on = np.asarray(states["on-shelf"], bool)
     assert [bool(h._packable(states, on[:, :, shelf])[0]) for shelf in range(3)] == [False, True, True]
     # s1 holds three of the six cans: three transfers (8 + 9 + 9 steps from off the shelves), and more as they do not fit.
-    assert h.alternatives(states)[0, 0] == 8 + 9 + 9 + MOVED_ASIDE
+    assert h.alternatives(states)[0, 0] == 8 + 9 + 9 + NO_ROOM
 
 
 def test_a_held_can_carried_far_ahead_of_the_arm_needs_that_much_more_free_depth():

@@ -6,7 +6,7 @@ otherwise. For each candidate target shelf it counts the steps to deliver a held
 (retract, change shelf, extend, put down, as needed) and, per can still elsewhere, a
 full transfer; the first transfer is cheaper when the arm is already at that can's
 shelf. A target shelf on which the cans still to come no longer fit (`shelf_packing.fits`)
-costs MOVED_ASIDE steps more: a can must be moved out of their way first, or another
+costs NO_ROOM steps more: a can must be moved out of their way first, or another
 target taken. The smallest count over target shelves is h; `alternatives` gives every
 shelf's count, for a search attempt that commits to one target.
 """
@@ -29,7 +29,7 @@ TRANSFER = 9
 # of their way takes fewer (move + pick up, move + put down), but at 4 the search still took such a
 # target for the cheapest, filled its last free column and stalled there (tight_3x3: 13 of planner
 # seeds 0-15 solved within 10 s at 4, 16 of 16 at 9).
-MOVED_ASIDE = 9
+NO_ROOM = TRANSFER
 
 # Can positions are compared to this many decimals in the packing cache's keys.
 KEY_DECIMALS = 9
@@ -77,7 +77,7 @@ class CanStorageTransfers:
             first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
             first = np.where(holding, TRANSFER, first)
             cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
-            cost += np.where(count + holding > 0, MOVED_ASIDE * ~self._packable(states, on[:, :, target]), 0)
+            cost += np.where(count + holding > 0, NO_ROOM * ~self._packable(states, on[:, :, target]), 0)
             costs.append(cost)
         return np.stack(costs, axis=1)
 
