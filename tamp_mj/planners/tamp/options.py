@@ -41,7 +41,7 @@ class TampOptions:
         "where the search stalls, restart it from the start: ties broken at random, from the third attempt on committed to a goal alternative"))
     stall: int = _option(30, integer("expansions without a better h after which an attempt counts as stalled", 1, 10**7))
     spread_first: bool = _option(True, boolean(
-        "the first attempt already spreads placements (farthest first, then fewer steps); off: the first is plain"))
+        "the first attempt already spreads placements (ranked after fewer steps); off: the first is plain"))
     spread: int = _option(3, integer("working moves a spreading attempt tries before each boolean that works alone", 0, 64))
     improve: float = _option(0.0, real(
         "anytime: once a plan is found, go on with bounded attempts for this many times the time to it (0: stop)", 0.0, 1e3))
