@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
-import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,7 +11,6 @@ import numpy as np
 from pyRDDLGym.core.compiler.initializer import RDDLValueInitializer
 from pyRDDLGym.core.compiler.model import RDDLLiftedModel
 from pyRDDLGym.core.debug.exception import RDDLParseError
-from pyRDDLGym.core.parser.parser import RDDLParser
 from pyRDDLGym.core.parser.reader import RDDLReader
 
 from tamp_mj import interrupts
@@ -21,6 +18,7 @@ from tamp_mj.errors import InstanceError, UsageError
 from tamp_mj.geometry import Rect, footprint
 from tamp_mj.arms.limits import check_instance
 from tamp_mj.rddl_files import INSTANCE_NUMBERS, domain_path, instance_path
+from tamp_mj.rddl_parser import built_parser
 from tamp_mj.symbolic_state import SymbolicState
 from tamp_mj.validation import MAX_HORIZON, state_violations, validate_fluents
 
@@ -83,10 +81,7 @@ def _field_of(error: Exception, default: str) -> str:
 
 
 def _parse(text: str, path: Path) -> object:
-    parser = RDDLParser(lexer=None, verbose=False)
-    # PLY prints its table warnings on import and build; they are noise for users.
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        parser.build()
+    parser = built_parser()
     try:
         return parser.parse(text)
     except Exception as error:  # PLY and pyRDDLGym raise several unrelated types

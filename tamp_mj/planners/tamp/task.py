@@ -85,14 +85,13 @@ class Task:
     @classmethod
     def load(cls, domain: str | Path, instance: str | Path) -> "Task":
         """The task of a domain and an instance file, for models that are not can_storage problems."""
-        from pyRDDLGym.core.parser.parser import RDDLParser
         from pyRDDLGym.core.parser.reader import RDDLReader
+
+        from tamp_mj.rddl_parser import built_parser
 
         try:
             text = RDDLReader(str(domain), str(instance)).rddltxt
-            parser = RDDLParser(lexer=None, verbose=False)
-            parser.build()
-            model = RDDLLiftedModel(parser.parse(text))
+            model = RDDLLiftedModel(built_parser().parse(text))
         except Exception as error:  # pyRDDLGym raises many unrelated types
             interrupts.raise_hidden(error)
             raise InstanceError(instance, "structure", str(error).strip() or type(error).__name__) from error
