@@ -1,4 +1,4 @@
-"""pyRDDLGym's RDDL parser, built once per process under a lock: its grammar tables are a file that the first build writes.
+"""pyRDDLGym's RDDL parser, built under a lock: its grammar tables are a file that the first build after an install writes.
 
 PLY writes the parser's tables (parsetab.py, in pyRDDLGym's package folder) on the first
 build after an install, and every later build imports that file. Two processes building at

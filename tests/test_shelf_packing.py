@@ -6,13 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
+from tamp_mj.geometry import Rect
 from tamp_mj.planners.tamp.can_storage_heuristic import NO_ROOM, CanStorageTransfers
 from tamp_mj.planners.tamp.compiled import batch_states
 from tamp_mj.planners.tamp.shelf_packing import ShelfGeometry, deepest_spot, fits
 from tamp_mj.planners.tamp.task import Task
 
 ROOT = Path(__file__).resolve().parents[1]
-SQUARE = ShelfGeometry(0.0, 3.0, 0.0, 3.0, arm_width=0.5, reach=1.0)
+SQUARE = ShelfGeometry(Rect(0.0, 0.0, 3.0, 3.0), arm_width=0.5, reach=1.0)
 UNIT = [1.0, 1.0]
 
 
@@ -31,12 +32,12 @@ def test_a_can_in_the_front_row_closes_its_column_to_everything_behind_it():
 
 
 def test_a_can_beside_the_arms_path_only_stops_the_arm_and_the_carried_can_may_reach_past_it():
-    wide_arm = ShelfGeometry(0.0, 3.0, 0.0, 3.0, arm_width=2.0, reach=0.5)
+    wide_arm = ShelfGeometry(Rect(0.0, 0.0, 3.0, 3.0), arm_width=2.0, reach=0.5)
     # A can flush against the placed one's left side: the arm (2 wide, centred on the can) sweeps over the placed one.
     beside = np.array([[1.5, 1.0, 1.0, 1.0]])
     assert deepest_spot(wide_arm, beside, 0.5, 0.5) == (1.0, 1.0 + 0.5)  # the arm's tip stops at its front, the can `reach` ahead
     # With the arm as narrow as the can, nothing is in the way: the can goes to the back.
-    narrow_arm = ShelfGeometry(0.0, 3.0, 0.0, 3.0, arm_width=0.5, reach=0.5)
+    narrow_arm = ShelfGeometry(Rect(0.0, 0.0, 3.0, 3.0), arm_width=0.5, reach=0.5)
     assert deepest_spot(narrow_arm, beside, 0.5, 0.5) == (0.0, 2.5)
 
 

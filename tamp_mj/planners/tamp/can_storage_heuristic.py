@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from tamp_mj.geometry import Rect
 from tamp_mj.planners.tamp.shelf_packing import ShelfGeometry, fits
 from tamp_mj.planners.tamp.task import Task
 
@@ -42,9 +43,8 @@ class CanStorageTransfers:
 
     def __init__(self, task: Task) -> None:
         nf = task.non_fluents
-        self.front = float(nf["MIN_Y"])
-        self.shelf = ShelfGeometry(float(nf["MIN_X"]), float(nf["MAX_X"]), self.front, float(nf["MAX_Y"]),
-                                   float(nf["SIZE_X_a"]), float(nf["EPSILON"]))
+        bounds = Rect(float(nf["MIN_X"]), float(nf["MIN_Y"]), float(nf["MAX_X"]), float(nf["MAX_Y"]))
+        self.shelf = ShelfGeometry(bounds, float(nf["SIZE_X_a"]), float(nf["EPSILON"]))
         self.sizes = np.stack([np.asarray(nf["SIZE_X_c"], float), np.asarray(nf["SIZE_Y_c"], float)], axis=1)
         # A shelf's verdict depends only on the cans on it and where: most children of a state share it.
         self._fits: dict[bytes, bool] = {}
@@ -63,7 +63,7 @@ class CanStorageTransfers:
         on = np.asarray(states["on-shelf"], dtype=bool)            # (batch, cans, shelves)
         held = np.asarray(states["holding"], dtype=bool)            # (batch, cans)
         working = np.asarray(states["working-shelf"], dtype=bool)   # (batch, shelves)
-        on_a_shelf = np.asarray(states["y_position_a"], dtype=float) >= self.front
+        on_a_shelf = np.asarray(states["y_position_a"], dtype=float) >= self.shelf.bounds.y0
         holding = held.any(axis=1)
         costs = []
         for target in range(on.shape[2]):

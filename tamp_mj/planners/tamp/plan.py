@@ -170,6 +170,23 @@ def trajectory(dynamics: Dynamics, start: State, steps: list[Step]) -> tuple[lis
     return states, goal
 
 
+# Reals are rounded to this many decimals in a state's key.
+KEY_DECIMALS = 6
+
+
+def state_key(task: Task, state: State) -> bytes:
+    """A state's identity for duplicate detection: booleans exactly, reals rounded (`same_state` decides near a
+    rounding boundary)."""
+    ranges = task.model.variable_ranges
+    parts = []
+    for name in task.state_names:
+        value = np.asarray(state[name])
+        if ranges[name] in ("real", "int"):
+            value = np.round(value.astype(float), KEY_DECIMALS) + 0.0
+        parts.append(np.ascontiguousarray(value).tobytes())
+    return b"|".join(parts)
+
+
 def same_state(task: Task, a: State, b: State) -> bool:
     """Whether two states are equal (reals to within SAME: the determinized dynamics are exact)."""
     return all(np.allclose(np.asarray(a[n], float), np.asarray(b[n], float), rtol=0.0, atol=SAME) for n in task.state_names)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step, after, afters, branch_goal_steps, same_state, trajectory
+from tamp_mj.planners.tamp.plan import Step, after, afters, branch_goal_steps, same_state, state_key, trajectory
 from tamp_mj.planners.tamp.task import State
 
 
@@ -83,22 +83,17 @@ def cut_loops(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]
     task = dynamics.task
     states, goal = trajectory(dynamics, start, steps)
     end = len(steps) if goal is None else goal
-    # Rounded values find the candidates in one pass; same_state decides.
-    last = {_rounded(task, state): j for j, state in enumerate(states[:end])}
+    # State keys find the candidates in one pass; same_state decides.
+    last = {state_key(task, state): j for j, state in enumerate(states[:end])}
     kept, i = [], 0
     while i < end:
-        back = last[_rounded(task, states[i])]
+        back = last[state_key(task, states[i])]
         if back > i and same_state(task, states[i], states[back]):
             i = back
             continue
         kept.append(steps[i])
         i += 1
     return kept + steps[end:]
-
-
-def _rounded(task, state: State) -> bytes:
-    """A state's values rounded well above SAME's tolerance, as bytes."""
-    return b"|".join(np.round(np.asarray(state[n], float), 9).tobytes() for n in task.state_names)
 
 
 def _zero(move: np.ndarray, dims: frozenset) -> np.ndarray:

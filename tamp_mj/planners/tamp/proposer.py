@@ -125,14 +125,14 @@ class MoveProposer:
             if boolean is None or variants:
                 results.append(_distinct(found[:self.move_successors] + snapped[:self.move_successors]))
                 continue
-            chosen = (found or snapped)[:1]
+            pool = found or snapped
+            chosen = pool[:1]
             if chosen:
                 self._count(chosen[0])
+            if len(pool) > 1:
                 # The farthest too: where the search comes out of a move changes what the plan can do next
                 # (how far ahead of the arm a picked-up can sits), which the shortest alone leaves to chance.
-                pool = found or snapped
-                if len(pool) > 1:
-                    chosen.append(max(pool[1:], key=lambda p: float(np.abs(p.move - chosen[0].move).sum())))
+                chosen.append(max(pool[1:], key=lambda p: float(np.abs(p.move - chosen[0].move).sum())))
             results.append(chosen)
         return results
 

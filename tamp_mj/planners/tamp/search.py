@@ -16,7 +16,7 @@ from tamp_mj.planners.tamp.compiled import batch_states, state_row
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.frozen import frozen_entries, real_entries
 from tamp_mj.planners.tamp.options import TampOptions
-from tamp_mj.planners.tamp.plan import Step
+from tamp_mj.planners.tamp.plan import Step, state_key
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.task import BooleanAction, State, Task
 
@@ -31,9 +31,6 @@ GOAL, TIME, BUDGET, STALLED, EMPTY = "goal", "time", "budget", "stalled", "empty
 # A spread move must land a frozen fluent at least this far (RDDL units) from where the boolean alone leaves it.
 SPREAD_GAP = 1e-6
 
-
-# Reals are rounded to this many decimals in a state's duplicate-detection key.
-KEY_DECIMALS = 6
 
 
 @dataclass
@@ -74,10 +71,10 @@ class Attempt:
     ties by fewer steps first (a can put down where the arm stands before one carried
     further; the heuristic sees a placement that leaves no room for the cans to come),
     later ones by the farthest placement, then at random; without it, attempt 0 is plain.
-    `commit` is the alternative of the goal (an index
-    into the heuristic's `alternatives`: a target shelf) the attempt is committed to, or None
-    (`Search._committed_to` chooses it). `bound` is the best plan's length so far: no state as far
-    from the start is kept. `lowest` is the lowest h the attempt reached.
+    `commit` is the alternative of the goal (an index into the heuristic's `alternatives`: a
+    target shelf) the attempt is committed to, or None (`Search._committed_to` chooses it).
+    `bound` is the best plan's length so far: no state as far from the start is kept.
+    `lowest` is the lowest h the attempt reached.
     """
 
     def __init__(self, index: int, seed: int, bound: int | None, spread_first: bool = True,
@@ -129,18 +126,6 @@ class SearchFailed(PlanningError):
     def __init__(self, message: str, info: dict) -> None:
         super().__init__(message)
         self.info = info
-
-
-def state_key(task: Task, state: State) -> bytes:
-    """A state's identity for duplicate detection: booleans exactly, reals rounded."""
-    ranges = task.model.variable_ranges
-    parts = []
-    for name in task.state_names:
-        value = np.asarray(state[name])
-        if ranges[name] in ("real", "int"):
-            value = np.round(value.astype(float), KEY_DECIMALS) + 0.0
-        parts.append(np.ascontiguousarray(value).tobytes())
-    return b"|".join(parts)
 
 
 class Search:

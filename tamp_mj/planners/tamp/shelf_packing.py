@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tamp_mj.geometry import Rect
+
 # Edges closer than this (RDDL units) touch without overlapping.
 TOUCH = 1e-9
 
@@ -23,10 +25,7 @@ TOUCH = 1e-9
 class ShelfGeometry:
     """A shelf's bounds, the arm's width and how far ahead of the arm's tip a held can may sit (RDDL units)."""
 
-    min_x: float
-    max_x: float
-    min_y: float
-    max_y: float
+    bounds: Rect
     arm_width: float
     reach: float
 
@@ -59,12 +58,13 @@ def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: f
     A can not yet picked up (`ahead` None) may still be picked up anywhere from its front edge
     to `reach` behind it: it is taken as entering at the front edge and as sitting `reach`
     ahead where only the arm's path is in the way, whichever lets it in (a relaxation)."""
+    bounds = shelf.bounds
     # Left edges worth trying: the shelf's sides and flush against every placed can.
-    xs = np.concatenate([[shelf.min_x, shelf.max_x - width], boxes[:, 0] + boxes[:, 2], boxes[:, 0] - width])
+    xs = np.concatenate([[bounds.x0, bounds.x1 - width], boxes[:, 0] + boxes[:, 2], boxes[:, 0] - width])
     # The arm holds the can centred under it, and must stay on the shelf too.
     arm = xs + 0.5 * (width - shelf.arm_width)
-    inside = ((xs >= shelf.min_x - TOUCH) & (xs + width <= shelf.max_x + TOUCH)
-              & (arm >= shelf.min_x - TOUCH) & (arm + shelf.arm_width <= shelf.max_x + TOUCH))
+    inside = ((xs >= bounds.x0 - TOUCH) & (xs + width <= bounds.x1 + TOUCH)
+              & (arm >= bounds.x0 - TOUCH) & (arm + shelf.arm_width <= bounds.x1 + TOUCH))
     xs, arm = xs[inside], arm[inside]
     if not len(xs):
         return None
@@ -76,8 +76,8 @@ def deepest_spot(shelf: ShelfGeometry, boxes: np.ndarray, width: float, depth: f
     # arm's tip there, with the carried can at most `reach` ahead of it.
     lead = shelf.reach if ahead is None else ahead
     stop = np.minimum(np.where(in_column, front - depth, np.inf), np.where(in_arm_path, front + lead, np.inf))
-    deepest = np.minimum(stop.min(axis=1, initial=np.inf), shelf.max_y - depth)
+    deepest = np.minimum(stop.min(axis=1, initial=np.inf), bounds.y1 - depth)
     best = np.lexsort((xs, -deepest))[0]
-    if deepest[best] < shelf.min_y + (ahead or 0.0) - TOUCH:
+    if deepest[best] < bounds.y0 + (ahead or 0.0) - TOUCH:
         return None
     return float(xs[best]), float(deepest[best])
