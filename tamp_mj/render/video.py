@@ -119,16 +119,19 @@ class VideoRecorder:
         """A new frame: the 3D views from the left, the drawing on the right."""
         width = self.width
         frame = np.empty((self.height, (len(self.views) + 1) * width, 3), dtype=np.uint8)
-        self.views[0].render(data, out=frame[:, :width])
+        # Every view is drawn before any is read, so that OpenGL fills one while the next is sent (view.py).
+        for view in self.views:
+            view.draw(data)
         k = MOVING_VIEW_SHRINK
-        for i, view in enumerate(self.views[1:], start=1):
-            image = view.render(data, out=self._shrunk)
+        for i, view in reversed(list(enumerate(self.views[1:], start=1))):
+            image = view.read(out=self._shrunk)
             block = frame[:, i * width : (i + 1) * width]
             # Every k-th row gets each pixel k times side by side, the rows between are copies of it: in whole
             # pixels, two thirds of the time of numpy's repeat along both axes (0.5 against 0.7 ms).
             pixels(block[::k]).reshape(view.height, view.width, k)[...] = pixels(image)[..., None]
             for row in range(1, k):
                 block[row::k] = block[::k]
+        self.views[0].read(out=frame[:, :width])
         frame[:, len(self.views) * width :] = self._drawing
         return frame
 

@@ -92,17 +92,34 @@ class SceneView:
 
     def render(self, data: mujoco.MjData, out: np.ndarray | None = None) -> np.ndarray:
         """The view of `data`'s state, top row first, written into `out` (height x width x 3) if given, else a new array."""
+        self.draw(data)
+        return self.read(out)
+
+    def draw(self, data: mujoco.MjData) -> None:
+        """Sends the view of `data`'s state to OpenGL; `read` waits for its pixels.
+
+        Mesa's llvmpipe rasterizes a frame in its own threads once the frame's context is flushed, as
+        making another context current does: a view drawn between another's `draw` and `read` is sent
+        while that one is filled (two views of a Jaco frame: 5.8 ms instead of 8.0 to 8.9 in turn)."""
+        self.gl.make_current()
+        if not self.layered:
+            self._submit(data, mujoco.MjvOption(), mujoco.mjtCatBit.mjCAT_ALL, self.multisampled, skybox=True)
+            return
+        if self.background is None:
+            self._draw_background(data)
+        self._submit(data, self.moving, mujoco.mjtCatBit.mjCAT_ALL, self.context, skybox=False)
+
+    def read(self, out: np.ndarray | None = None) -> np.ndarray:
+        """The view last drawn, top row first, written into `out` (height x width x 3) if given, else a new array."""
         self.gl.make_current()
         if out is None:
             out = np.empty((self.height, self.width, 3), dtype=np.uint8)
         # OpenGL's rows run bottom-up.
         if not self.layered:
-            self._draw(data, mujoco.MjvOption(), mujoco.mjtCatBit.mjCAT_ALL, self.multisampled, skybox=True)
+            mujoco.mjr_readPixels(self._rgb, None, self.viewport, self.multisampled)
             out[...] = self._rgb[::-1]
             return out
-        if self.background is None:
-            self._draw_background(data)
-        self._draw(data, self.moving, mujoco.mjtCatBit.mjCAT_ALL, self.context, skybox=False)
+        mujoco.mjr_readPixels(self._rgb, self._depth, self.viewport, self.context)
         out[...] = self.background[::-1]
         nearer = (self._depth < self.background_depth)[::-1]
         np.copyto(pixels(out), pixels(self._rgb[::-1]), where=nearer)
@@ -122,15 +139,15 @@ class SceneView:
         option.sitegroup[:] = 0
         option.tendongroup[:] = 0
         static = mujoco.mjtCatBit.mjCAT_STATIC | mujoco.mjtCatBit.mjCAT_DYNAMIC  # no decorations
-        self._draw(data, option, static, self.multisampled, skybox=True)
+        self._submit(data, option, static, self.multisampled, skybox=True)
+        mujoco.mjr_readPixels(self._rgb, self._depth, self.viewport, self.multisampled)
         self.background, self.background_depth = self._rgb.copy(), self._depth.copy()
 
-    def _draw(self, data: mujoco.MjData, option: mujoco.MjvOption, categories: int, context: mujoco.MjrContext, skybox: bool) -> None:
+    def _submit(self, data: mujoco.MjData, option: mujoco.MjvOption, categories: int, context: mujoco.MjrContext, skybox: bool) -> None:
         self.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = skybox
         mujoco.mjv_updateScene(self.model, data, option, None, self.camera, categories, self.scene)
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, context)
         mujoco.mjr_render(self.viewport, self.scene, context)
-        mujoco.mjr_readPixels(self._rgb, self._depth, self.viewport, context)
 
 
 def pixels(image: np.ndarray) -> np.ndarray:
