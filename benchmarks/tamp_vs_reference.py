@@ -10,7 +10,8 @@ tamp_mj.generator.SPACE), `tight` (tests/data/tight_3x3.rddl), and `--seeds` see
 generator's `4x8`, `4x10`, `6x12` and `4x16` (16 cans). Each class runs in a process of its own,
 so the first instance of a class pays for tracing and compiling (cold: the process is new, the
 persistent JAX cache is as it is); the warm medians leave it out. A class of one instance (`tight`)
-is planned twice by each planner, jaxplan's first run its cold figure and the second runs the warm ones. Every plan is judged in
+is planned once by each planner first, jaxplan's run its cold figure, then REPEATS times more: its
+seconds are the medians of those runs (each run's are kept in the record). Every plan is judged in
 pyRDDLGym. KEY=VALUE pairs are jaxplan options (time_limit is set by --time-limit).
 
 The random row: 10 open-loop plans of 200 steps per instance from the `random` planner (one
@@ -28,6 +29,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+REPEATS = 5
+"""Warm runs of each planner on a class of one instance: one run's time is one sample of a shared machine's noise."""
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
@@ -79,10 +82,47 @@ def judged_reference(problem, actions) -> bool:
     return any(simulator.step(action).reward > 0 for action in actions)
 
 
+def _reference_record(reference, problem) -> dict:
+    """One run of the reference planner: solved (judged in pyRDDLGym), steps, seconds (the verdict included)."""
+    from tamp_mj.errors import TampError
+
+    started = time.perf_counter()
+    try:
+        result = reference(problem, None, 0, {})
+        return {"solved": judged_reference(problem, result.actions), "steps": len(result.actions),
+                "seconds": time.perf_counter() - started}
+    except TampError as error:
+        return {"solved": False, "seconds": time.perf_counter() - started, "error": str(error)}
+
+
+def _jaxplan_record(jaxplan, problem, options: dict) -> dict:
+    """One run of jaxplan: solved, steps, seconds, and where its search, moves and gradient went."""
+    from tamp_mj.errors import TampError
+
+    started = time.perf_counter()
+    try:
+        info = jaxplan(problem, None, 0, dict(options)).info
+        return {"solved": bool(info["success"]), "steps": info["steps"], "seconds": time.perf_counter() - started,
+                "search": info.get("search", {}), "origins": info.get("moves_by_origin", {}),
+                "gradient": gradient_spent(info), "compile_seconds": info.get("compile_seconds", 0.0)}
+    except TampError as error:
+        failed = getattr(error, "info", {})
+        return {"solved": False, "seconds": time.perf_counter() - started, "error": str(error),
+                "search": failed.get("search", {}), "gradient": gradient_spent(failed)}
+
+
+def _timed(runs: int, plan) -> dict:
+    """The first of `runs` records of `plan()`, its seconds the median of all (each run's steps and seconds kept when several)."""
+    records = [plan() for _ in range(runs)]
+    if runs == 1:
+        return records[0]
+    return {**records[0], "seconds": statistics.median(r["seconds"] for r in records),
+            "runs": [{"seconds": r["seconds"], "steps": r.get("steps"), "solved": r["solved"]} for r in records]}
+
+
 def worker(args) -> None:
     """One class in this process: each instance planned by both planners, one JSON line each."""
     from tamp_mj import load_problem
-    from tamp_mj.errors import TampError
     from tamp_mj.planners import get_planner
 
     options = {"progress": False, "time_limit": args.time_limit}
@@ -101,28 +141,11 @@ def worker(args) -> None:
         for index, instance in enumerate(paths):
             problem = load_problem(int(instance) if instance.isdigit() else instance)
             record = {"class": args.worker, "index": index, "instance": Path(instance).name, "options": options}
-            started = time.perf_counter()
-            try:
-                result = reference(problem, None, 0, {})
-                record["reference"] = {"solved": judged_reference(problem, result.actions), "steps": len(result.actions),
-                                       "seconds": time.perf_counter() - started}
-            except TampError as error:
-                record["reference"] = {"solved": False, "seconds": time.perf_counter() - started, "error": str(error)}
-            started = time.perf_counter()
-            try:
-                result = jaxplan(problem, None, 0, dict(options))
-                info = result.info
-                record["jaxplan"] = {"solved": bool(info["success"]), "steps": info["steps"],
-                                     "seconds": time.perf_counter() - started, "search": info.get("search", {}),
-                                     "origins": info.get("moves_by_origin", {}),
-                                     "gradient": gradient_spent(info),
-                                     "compile_seconds": info.get("compile_seconds", 0.0)}
-                if cold is not None:
-                    record["jaxplan"]["cold_seconds"] = cold
-            except TampError as error:
-                failed = getattr(error, "info", {})
-                record["jaxplan"] = {"solved": False, "seconds": time.perf_counter() - started, "error": str(error),
-                                     "search": failed.get("search", {}), "gradient": gradient_spent(failed)}
+            runs = REPEATS if cold is not None else 1
+            record["reference"] = _timed(runs, lambda: _reference_record(reference, problem))
+            record["jaxplan"] = _timed(runs, lambda: _jaxplan_record(jaxplan, problem, options))
+            if cold is not None:
+                record["jaxplan"]["cold_seconds"] = cold
             record["random"] = {"solved": random_solved(problem, index), "plans": RANDOM_PLANS}
             out.write(json.dumps(record) + "\n")
             out.flush()
@@ -176,7 +199,7 @@ def table(args) -> None:
         both = [r for r in rows if r["reference"]["solved"] and r["jaxplan"]["solved"]]
         missed = sum(r["reference"]["solved"] and not r["jaxplan"]["solved"] for r in rows)
         shorter = sum(r["jaxplan"]["steps"] <= r["reference"]["steps"] for r in both)
-        # A class of one instance was planned twice in its process, the first run reported as its cold figure.
+        # A class of one instance was planned first in its process, that run reported as its cold figure.
         warm = [r for r in rows if r["index"] > 0] or rows
         warm_both = [r for r in warm if r in both]
         origins = {k: sum(r["jaxplan"].get("origins", {}).get(k, 0) for r in rows) for k in ("sampling", "snapping", "gradient")}
