@@ -63,23 +63,21 @@ class CanStorageTransfers:
         on = np.asarray(states["on-shelf"], dtype=bool)            # (batch, cans, shelves)
         held = np.asarray(states["holding"], dtype=bool)            # (batch, cans)
         working = np.asarray(states["working-shelf"], dtype=bool)   # (batch, shelves)
-        on_a_shelf = np.asarray(states["y_position_a"], dtype=float) >= self.shelf.bounds.y0
-        holding = held.any(axis=1)
-        costs = []
-        for target in range(on.shape[2]):
-            at_target = working[:, target]
-            deliver = np.where(at_target & on_a_shelf, 1, np.where(at_target, 2, on_a_shelf + 3))
-            cost = np.where(holding, deliver, 0).astype(float)
-            pending = ~on[:, :, target] & ~held                      # (batch, cans)
-            count = pending.sum(axis=1)
-            # The first can to fetch, if the arm is free: cheaper when it stands on the working shelf.
-            here = (pending & (on & working[:, None, :]).any(axis=2)).any(axis=1)
-            first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
-            first = np.where(holding, TRANSFER, first)
-            cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
-            cost += np.where(count + holding > 0, NO_ROOM * ~self._packable(states, on[:, :, target]), 0)
-            costs.append(cost)
-        return np.stack(costs, axis=1)
+        on_a_shelf = (np.asarray(states["y_position_a"], dtype=float) >= self.shelf.bounds.y0)[:, None]
+        holding = held.any(axis=1)[:, None]
+        # Every target shelf at once, a column each.
+        deliver = np.where(working & on_a_shelf, 1, np.where(working, 2, on_a_shelf + 3))
+        cost = np.where(holding, deliver, 0).astype(float)
+        pending = ~on & ~held[:, :, None]                           # (batch, cans, shelves)
+        count = pending.sum(axis=1)
+        # The first can to fetch, if the arm is free: cheaper when it stands on the working shelf.
+        here = (pending & (on & working[:, None, :]).any(axis=2)[:, :, None]).any(axis=1)
+        first = np.where(here, np.where(on_a_shelf, 6, 7), np.where(on_a_shelf, 9, 8))
+        first = np.where(holding, TRANSFER, first)
+        cost += np.where(count > 0, first + TRANSFER * (count - 1), 0)
+        packable = np.stack([self._packable(states, on[:, :, target]) for target in range(on.shape[2])], axis=1)
+        cost += np.where(count + holding > 0, NO_ROOM * ~packable, 0)
+        return cost
 
     def _packable(self, states, on_target: np.ndarray) -> np.ndarray:
         """Per state, whether the cans not on the target shelf (the held one first) still fit on it beside those that are."""
@@ -88,11 +86,13 @@ class CanStorageTransfers:
         held = np.asarray(states["holding"], dtype=bool)
         # How far ahead of the arm's tip a held can sits (fixed when it was picked up).
         ahead = ys - np.asarray(states["y_position_a"], dtype=float)[:, None]
+        # The cache's keys, row by row of arrays rounded once for the batch.
+        placed_xs = np.round(np.where(on_target, xs, 0.0), KEY_DECIMALS)
+        placed_ys = np.round(np.where(on_target, ys, 0.0), KEY_DECIMALS)
         verdicts = np.ones(len(on_target), bool)
         for row, there in enumerate(on_target):
             carried = np.flatnonzero(held[row])
-            key = there.tobytes() + np.round(np.where(there, xs[row], 0.0), KEY_DECIMALS).tobytes() \
-                + np.round(np.where(there, ys[row], 0.0), KEY_DECIMALS).tobytes() \
+            key = there.tobytes() + placed_xs[row].tobytes() + placed_ys[row].tobytes() \
                 + carried.tobytes() + np.round(ahead[row, carried], KEY_DECIMALS).tobytes()
             verdict = self._fits.get(key)
             if verdict is None:

@@ -190,23 +190,25 @@ class MoveProposer:
         the exact model); a component that moves nothing, and every component under 'box',
         is drawn uniformly in +-sample_range.
         """
+        if not requests:
+            return []
         dims, k = self.dynamics.dims, self.samples
-        box = [self.rng.uniform(-self.sample_range, self.sample_range, (k, dims)) for _ in requests]
-        if self.sampling == "box" or not requests:
-            return box
+        # One draw of every request's box samples, then one of every request's targets: the stream of a draw per request.
+        box = self.rng.uniform(-self.sample_range, self.sample_range, (len(requests), k, dims))
+        if self.sampling == "box" or dims == 0:
+            return list(box)
         order, base, rates = self._sensitivity(requests)
         low, high = float(self.task.landmarks.min()), float(self.task.landmarks.max())
-        starts = []
-        for (state, _), drawn in zip(requests, box):
-            row = order.index(id(state))
-            targets = self.rng.uniform(low, high, (k, dims))
-            start = drawn.copy()
-            for d in range(dims):
-                entry = int(np.argmax(np.abs(rates[row, d])))
-                if rates[row, d, entry] != 0.0:
-                    start[:, d] = (targets[:, d] - base[row, entry]) / rates[row, d, entry]
-            starts.append(start)
-        return starts
+        targets = self.rng.uniform(low, high, (len(requests), k, dims))
+        position = {key: i for i, key in enumerate(order)}
+        rows = np.array([position[id(state)] for state, _ in requests])
+        # Per request and component, the entry it moves fastest (the first of equals), its rate and its value.
+        entry = np.argmax(np.abs(rates[rows]), axis=2)
+        rate = np.take_along_axis(rates[rows], entry[:, :, None], axis=2)[:, :, 0]
+        value = np.take_along_axis(base[rows], entry, axis=1)
+        moving = rate != 0.0
+        aimed = (targets - value[:, None, :]) / np.where(moving, rate, 1.0)[:, None, :]
+        return list(np.where(moving[:, None, :], aimed, box))
 
     def _sensitivity(self, requests):
         """The exact model's rates at each distinct state of `requests`: (state ids in order, values, rates)."""
