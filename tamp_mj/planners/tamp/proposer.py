@@ -91,23 +91,24 @@ class MoveProposer:
         return results
 
     def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False,
-               snap_failed: bool = True) -> list[list[Proposal]]:
+               snap_failed: bool = True, rates_of: list[State] = ()) -> list[list[Proposal]]:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
         most two moves (the shortest working sample, and the working one farthest from it), for a move alone up to
         `move_successors` of each kind. With `variants` (booleans that work without a
         move: other places to do them), up to `move_successors` of each kind for a boolean too.
-        Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped.
+        Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped. The rates at the states of
+        `rates_of` are read off the same batch and kept.
         """
         if not requests:
             return []
-        dyn, k = self.dynamics, self.samples
+        k = self.samples
         starts = self.cold_samples(requests)
         rows = len(requests) * k
         states, booleans, has_boolean = self._rows(requests, rows)
         moves = np.concatenate(starts)
-        works = dyn.macro(states, moves, booleans, has_boolean)[0].reshape(len(requests), k)
+        works = self.sensitivities.macro(states, moves, booleans, has_boolean, list(rates_of))[0].reshape(len(requests), k)
         if not variants:
             self.stats.requests += len(requests)
             self.stats.sampled += len(requests)

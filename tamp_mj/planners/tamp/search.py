@@ -251,6 +251,7 @@ class Search:
         """One GBFS from `start`: (the goal node or None, why it ended: GOAL, TIME, BUDGET, STALLED or EMPTY)."""
         task, counts = self.task, self._counts
         self._commit = attempt.commit
+        self._spreads = attempt.spreads and self.options.spread > 0
         root = Node(start, 0, float(self._h(batch_states([start], task.state_names, 1))[0]), None, ())
         counter = itertools.count()
         frontier = [(root.h, 0, (0.0, 0.0), next(counter), EXPAND, root)]
@@ -342,7 +343,8 @@ class Search:
             requests: list[tuple[Node, BooleanAction | None]] = []
             if task.booleans:
                 rows = [(node, b) for node in nodes for b in task.booleans]
-                works, nxt, reward = self._macro_rows([(n.state, None, b) for n, b in rows])
+                # The rates sampling and spreading read at the nodes come out of the same batch.
+                works, nxt, reward = self._macro_rows([(n.state, None, b) for n, b in rows], [n.state for n in nodes])
                 for i, (node, b) in enumerate(rows):
                     if works[i]:
                         after = state_row(nxt, i)
@@ -364,8 +366,10 @@ class Search:
         else:
             # A state's first expansion leaves snapping to its first resample (if the search comes back):
             # most failed requests are booleans no move enables, and snapping them costs more than sampling.
+            # Spreading reads the rates at the states the booleans alone leave: out of the sampling batch.
+            spread_from = [a for n in nodes for a in n.working_after] if stage == EXPAND and self._spreads else []
             proposals = self.proposer.sample([(node.state, b) for node, b in requests],
-                                             snap_failed=stage != EXPAND or self.options.expand_snaps)
+                                             snap_failed=stage != EXPAND or self.options.expand_snaps, rates_of=spread_from)
         for node in nodes if stage != VARY else ():
             node.pending = [b for b in node.pending if b is None and stage == SAMPLE]
         for (node, b), moves in zip(requests, proposals) if stage != VARY else ():
@@ -445,8 +449,9 @@ class Search:
                 displacements.append(float(displacement[row - bounds[i]]))
         return self._children(found, displacements)
 
-    def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]]):
-        """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards)."""
+    def _macro_rows(self, rows: list[tuple[State, np.ndarray | None, BooleanAction | None]], rates_of: list[State] = ()):
+        """Exact macro steps (state, move or None, boolean or None) as one batch: (works, next states, rewards); the
+        rates at the states of `rates_of` are read off the same batch and kept."""
         task, dyn = self.task, self.dynamics
         states = batch_states([r[0] for r in rows], task.state_names, len(rows))
         moves = np.zeros((len(rows), dyn.dims))
@@ -458,6 +463,6 @@ class Search:
             if boolean is not None:
                 booleans[boolean.name][(i,) + boolean.index] = True
                 has_boolean[i] = True
-        works, nxt, reward, _, _ = dyn.macro(states, moves, booleans, has_boolean)
+        works, nxt, reward, _, _ = self.proposer.sensitivities.macro(states, moves, booleans, has_boolean, list(rates_of))
         return works, nxt, reward
 
