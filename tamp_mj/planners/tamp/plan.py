@@ -158,16 +158,52 @@ def afters(dynamics: Dynamics, states: list[State], steps: list[Step]) -> list[S
     return [state_row(nxt, i) for i in range(len(states))]
 
 
-def trajectory(dynamics: Dynamics, start: State, steps: list[Step]) -> tuple[list[State], int | None]:
-    """The exact states a plan visits (start first, one per step) and the step at which it first earned reward."""
+def trajectory(dynamics: Dynamics, start: State, steps: list[Step],
+               known: KnownSteps | None = None) -> tuple[list[State], int | None]:
+    """The exact states a plan visits (start first, one per step) and the step at which it first earned reward.
+
+    A step that `known` has run from a state bit for bit the same is looked up, not run again."""
     states, goal = [start], None
     for t, step in enumerate(steps):
-        moves, booleans = arrays(dynamics, [step])
-        nxt, reward = dynamics.step(batch_states([states[-1]], dynamics.task.state_names, 1), moves, booleans)
-        states.append(state_row(nxt, 0))
-        if goal is None and reward[0] > 0:
+        state, rewarded = known.after(states[-1], step) if known is not None else _run(dynamics, states[-1], step)
+        states.append(state)
+        if goal is None and rewarded:
             goal = t + 1
     return states, goal
+
+
+class KnownSteps:
+    """The exact steps a plan's trajectories ran, by state and step, bit for bit: the post-passes roll out plan after
+    plan that differ from an earlier one in a few steps, and a tidied step often leaves the state exactly where the
+    untidied one did."""
+
+    def __init__(self, dynamics: Dynamics) -> None:
+        self.dynamics = dynamics
+        self._after: dict[tuple, tuple[State, bool]] = {}
+
+    def after(self, state: State, step: Step) -> tuple[State, bool]:
+        """The exact state after `step` from `state`, and whether the step earned reward."""
+        key = (_state_bytes(self.dynamics.task, state), _step_key(step))
+        if key not in self._after:
+            self._after[key] = _run(self.dynamics, state, step)
+        return self._after[key]
+
+
+def _run(dynamics: Dynamics, state: State, step: Step) -> tuple[State, bool]:
+    """One exact step, alone in its batch: (the state after it, whether it earned reward)."""
+    moves, booleans = arrays(dynamics, [step])
+    nxt, reward = dynamics.step(batch_states([state], dynamics.task.state_names, 1), moves, booleans)
+    return state_row(nxt, 0), bool(reward[0] > 0)
+
+
+def _state_bytes(task: Task, state: State) -> bytes:
+    """A state bit for bit, with each fluent's dtype."""
+    return b"|".join(np.asarray(state[n]).dtype.str.encode() + np.asarray(state[n]).tobytes() for n in task.state_names)
+
+
+def _step_key(step: Step) -> tuple:
+    """What a step's outcome depends on: its move, bit for bit, and its booleans."""
+    return (None if step.move is None else np.asarray(step.move, float).tobytes(), step.booleans)
 
 
 # Reals are rounded to this many decimals in a state's key.

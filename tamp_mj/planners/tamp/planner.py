@@ -15,7 +15,7 @@ from tamp_mj.planners.tamp.compiled import batch_states, cached, files_key, is_c
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.exact_check import judge
 from tamp_mj.planners.tamp.options import OPTIONS, TampOptions
-from tamp_mj.planners.tamp.plan import Step, rollout, same_state, trajectory
+from tamp_mj.planners.tamp.plan import KnownSteps, Step, rollout, same_state, trajectory
 from tamp_mj.planners.tamp.postprocess import merge_concurrent, polish, tidy_moves
 from tamp_mj.planners.tamp.proposer import MoveProposer
 from tamp_mj.planners.tamp.reward_distance import RewardDistance
@@ -74,10 +74,12 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
                         "compile_seconds": compile_seconds, "seconds": time.perf_counter() - started}
         raise
     first_plan = time.perf_counter() - started
+    # The post-passes and the final cut roll out plans that mostly share their steps.
+    known = KnownSteps(dynamics)
     if opts.shorten:
-        steps = polish(dynamics, start, search.macros)
+        steps = polish(dynamics, start, search.macros, known)
     else:
-        steps = tidy_moves(dynamics, start, search.steps)
+        steps = tidy_moves(dynamics, start, search.steps, known)
     log(f"search plan: {len(search.steps)} steps ({len(steps)} after shortening), "
         f"{search.expanded} states expanded in {search.seconds:.1f} s")
     info: dict[str, Any] = {
@@ -93,7 +95,7 @@ def plan_task(task: Task, start: State | None = None, seed: int = 0, options: Ma
         steps, info["jaxplan"] = _jaxplan(dynamics, start, steps, opts, seed, log)
     else:
         info["jaxplan"] = {"ran": False, "kept": "search", "setting": opts.jaxplan}
-    return _result(task, dynamics, start, steps, seed, started, info, merge=opts.merge)
+    return _result(task, dynamics, start, steps, seed, started, info, merge=opts.merge, known=known)
 
 
 def _runs_jaxplan(setting: str, task: Task) -> bool:
@@ -152,9 +154,11 @@ def _reuse(dynamics: Dynamics, start: State, opts: TampOptions) -> list[Step] | 
 
 
 def _result(task: Task, dynamics: Dynamics, start: State, steps: list[Step], seed: int, started: float,
-            info: dict[str, Any], merge: bool = False) -> PlanResult:
-    """The plan cut at its goal, merged where the domain allows, judged in pyRDDLGym, and remembered for reuse."""
-    visited, reached = trajectory(dynamics, start, steps)
+            info: dict[str, Any], merge: bool = False, known: KnownSteps | None = None) -> PlanResult:
+    """The plan cut at its goal, merged where the domain allows, judged in pyRDDLGym, and remembered for reuse.
+
+    `known`: the exact steps the post-passes ran."""
+    visited, reached = trajectory(dynamics, start, steps, known)
     if reached is not None:
         steps, visited = steps[:reached], visited[:reached + 1]
     if merge:

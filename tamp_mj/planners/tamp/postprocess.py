@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import Step, after, afters, branch_goal_steps, same_state, state_key, trajectory
+from tamp_mj.planners.tamp.plan import (KnownSteps, Step, after, afters, branch_goal_steps, same_state, state_key,
+                                        trajectory)
 from tamp_mj.planners.tamp.task import State
 
 
@@ -14,16 +15,16 @@ from tamp_mj.planners.tamp.task import State
 _ZEROED_AT_ONCE = 6
 
 
-def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
+def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step], known: KnownSteps | None = None) -> list[Step]:
     """Zeroes every move component the exact model ignores (a blocked axis), and drops steps that do nothing.
 
     Cutting a detour can leave a step whose action no longer applies where it now stands.
     Neither a dropped step nor a zeroed component changes where the plan goes, so every
     step starts where the untidied plan puts it: one exact rollout and one batch of the
-    zeroed variants replace a program call per step and component.
+    zeroed variants replace a program call per step and component. `known`: exact steps already run.
     """
     task = dynamics.task
-    states, _ = trajectory(dynamics, start, steps)
+    states, _ = trajectory(dynamics, start, steps, known)
     variants: dict[tuple[int, frozenset], State] = {}
     rows: list[tuple[tuple[int, frozenset], State, Step]] = []
     for k, step in enumerate(steps):
@@ -58,30 +59,34 @@ def tidy_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step
     return tidied
 
 
-def polish(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) -> list[Step]:
+def polish(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]],
+           known: KnownSteps | None = None) -> list[Step]:
     """The found plan with its detours cut (`shorten`) and its moves tidied and folded (`fold_moves`); after a fold,
     its loops cut (`cut_loops`) and folded again until neither makes it shorter.
 
     A fold can leave a loop that no cut of the search's macro steps could take: the arm
-    sent to another shelf and back, where what it did there is folded away."""
-    steps = tidy_moves(dynamics, start, [s for m in shorten(dynamics, start, macros) for s in m])
+    sent to another shelf and back, where what it did there is folded away. `known` keeps the exact steps the passes
+    run: each pass rolls out the plan the last one left."""
+    known = known if known is not None else KnownSteps(dynamics)
+    steps = tidy_moves(dynamics, start, [s for m in shorten(dynamics, start, macros) for s in m], known)
     while True:
         folded = fold_moves(dynamics, start, steps)
         if len(folded) == len(steps):
             return steps
         # A folded move may carry a component the exact model ignores.
-        steps = tidy_moves(dynamics, start, folded)
-        cut = cut_loops(dynamics, start, steps)
+        steps = tidy_moves(dynamics, start, folded, known)
+        cut = cut_loops(dynamics, start, steps, known)
         if len(cut) == len(steps):
             return steps
         steps = cut
 
 
-def cut_loops(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
+def cut_loops(dynamics: Dynamics, start: State, steps: list[Step], known: KnownSteps | None = None) -> list[Step]:
     """The plan without the steps between two visits of one state, the latest return to each state first; only
-    visits before the goal count, so that every later step acts as before and the goal is earned where it was."""
+    visits before the goal count, so that every later step acts as before and the goal is earned where it was.
+    `known`: exact steps already run."""
     task = dynamics.task
-    states, goal = trajectory(dynamics, start, steps)
+    states, goal = trajectory(dynamics, start, steps, known)
     end = len(steps) if goal is None else goal
     # State keys find the candidates in one pass; same_state decides.
     last = {state_key(task, state): j for j, state in enumerate(states[:end])}

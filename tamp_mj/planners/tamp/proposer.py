@@ -234,7 +234,7 @@ class MoveProposer:
         index = np.repeat([order[id(s)] for s, _ in requests], k)
         index = np.concatenate([index, np.full(size - len(index), index[-1])])
         distinct = batch_states(list(unique.values()), task.state_names, len(unique))
-        states = {n: v[index] for n, v in distinct.items()}
+        states = {n: np.take(v, index, axis=0) for n, v in distinct.items()}
         booleans = {n: np.zeros((size,) + task.action_shape(n), bool) for n in dyn.boolean_names}
         has_boolean = np.zeros(size, bool)
         for i, (_, boolean) in enumerate(requests):
@@ -279,7 +279,9 @@ class MoveProposer:
         size = len(final)
         if self.snap_radius <= 0.0:
             return np.zeros((size, 0, dyn.dims)), np.zeros((size, 0), bool)
-        per_request = [np.repeat(self._landmarks(s)[None], k, axis=0) for s, _ in requests]
+        # Requests from one state share its landmarks.
+        landmarks_of = {id(s): self._landmarks(s) for s, _ in requests}
+        per_request = [np.repeat(landmarks_of[id(s)][None], k, axis=0) for s, _ in requests]
         landmarks = np.concatenate(per_request + [np.repeat(per_request[-1][:1], size - len(requests) * k, axis=0)])
         order, base, rates = self._sensitivity(requests)
         per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
