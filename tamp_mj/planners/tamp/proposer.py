@@ -91,23 +91,24 @@ class MoveProposer:
         return results
 
     def sample(self, requests: list[tuple[State, BooleanAction | None]], variants: bool = False,
-               snap_failed: bool = True) -> list[list[Proposal]]:
+               snap_failed: bool = True, rates_of: list[State] = ()) -> list[list[Proposal]]:
         """The cheap stage, per request: cold samples judged in the exact model, and their snapped variants if none works.
 
         [] where neither found a move: the request is left for `refine`. For a boolean at
         most two moves (the shortest working sample, and the working one farthest from it), for a move alone up to
         `move_successors` of each kind. With `variants` (booleans that work without a
         move: other places to do them), up to `move_successors` of each kind for a boolean too.
-        Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped.
+        Without `snap_failed`, a boolean none of whose samples works gets [] unsnapped. The rates at the states of
+        `rates_of` are read off the same batch and kept.
         """
         if not requests:
             return []
-        dyn, k = self.dynamics, self.samples
+        k = self.samples
         starts = self.cold_samples(requests)
         rows = len(requests) * k
         states, booleans, has_boolean = self._rows(requests, rows)
         moves = np.concatenate(starts)
-        works = dyn.macro(states, moves, booleans, has_boolean)[0].reshape(len(requests), k)
+        works = self.sensitivities.macro(states, moves, booleans, has_boolean, list(rates_of))[0].reshape(len(requests), k)
         if not variants:
             self.stats.requests += len(requests)
             self.stats.sampled += len(requests)
@@ -190,23 +191,25 @@ class MoveProposer:
         the exact model); a component that moves nothing, and every component under 'box',
         is drawn uniformly in +-sample_range.
         """
+        if not requests:
+            return []
         dims, k = self.dynamics.dims, self.samples
-        box = [self.rng.uniform(-self.sample_range, self.sample_range, (k, dims)) for _ in requests]
-        if self.sampling == "box" or not requests:
-            return box
+        # One draw of every request's box samples, then one of every request's targets: the stream of a draw per request.
+        box = self.rng.uniform(-self.sample_range, self.sample_range, (len(requests), k, dims))
+        if self.sampling == "box" or dims == 0:
+            return list(box)
         order, base, rates = self._sensitivity(requests)
         low, high = float(self.task.landmarks.min()), float(self.task.landmarks.max())
-        starts = []
-        for (state, _), drawn in zip(requests, box):
-            row = order.index(id(state))
-            targets = self.rng.uniform(low, high, (k, dims))
-            start = drawn.copy()
-            for d in range(dims):
-                entry = int(np.argmax(np.abs(rates[row, d])))
-                if rates[row, d, entry] != 0.0:
-                    start[:, d] = (targets[:, d] - base[row, entry]) / rates[row, d, entry]
-            starts.append(start)
-        return starts
+        targets = self.rng.uniform(low, high, (len(requests), k, dims))
+        position = {key: i for i, key in enumerate(order)}
+        rows = np.array([position[id(state)] for state, _ in requests])
+        # Per request and component, the entry it moves fastest (the first of equals), its rate and its value.
+        entry = np.argmax(np.abs(rates[rows]), axis=2)
+        rate = np.take_along_axis(rates[rows], entry[:, :, None], axis=2)[:, :, 0]
+        value = np.take_along_axis(base[rows], entry, axis=1)
+        moving = rate != 0.0
+        aimed = (targets - value[:, None, :]) / np.where(moving, rate, 1.0)[:, None, :]
+        return list(np.where(moving[:, None, :], aimed, box))
 
     def _sensitivity(self, requests):
         """The exact model's rates at each distinct state of `requests`: (state ids in order, values, rates)."""
@@ -231,7 +234,7 @@ class MoveProposer:
         index = np.repeat([order[id(s)] for s, _ in requests], k)
         index = np.concatenate([index, np.full(size - len(index), index[-1])])
         distinct = batch_states(list(unique.values()), task.state_names, len(unique))
-        states = {n: v[index] for n, v in distinct.items()}
+        states = {n: np.take(v, index, axis=0) for n, v in distinct.items()}
         booleans = {n: np.zeros((size,) + task.action_shape(n), bool) for n in dyn.boolean_names}
         has_boolean = np.zeros(size, bool)
         for i, (_, boolean) in enumerate(requests):
@@ -276,7 +279,9 @@ class MoveProposer:
         size = len(final)
         if self.snap_radius <= 0.0:
             return np.zeros((size, 0, dyn.dims)), np.zeros((size, 0), bool)
-        per_request = [np.repeat(self._landmarks(s)[None], k, axis=0) for s, _ in requests]
+        # Requests from one state share its landmarks.
+        landmarks_of = {id(s): self._landmarks(s) for s, _ in requests}
+        per_request = [np.repeat(landmarks_of[id(s)][None], k, axis=0) for s, _ in requests]
         landmarks = np.concatenate(per_request + [np.repeat(per_request[-1][:1], size - len(requests) * k, axis=0)])
         order, base, rates = self._sensitivity(requests)
         per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
