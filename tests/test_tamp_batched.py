@@ -1,4 +1,4 @@
-"""Batched programs (fixed shapes, the small one once it pays) and the rates kept per state."""
+"""Batched programs (fixed shapes, the small and middle ones once they pay) and the rates kept per state."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 from macro_rows import random_macro_rows
 from tamp_mj import load_problem
 from tamp_mj.planners.tamp import batched
-from tamp_mj.planners.tamp.batched import SMALL_BATCH, BatchedProgram
+from tamp_mj.planners.tamp.batched import BATCH, MIDDLE_BATCH, SMALL_BATCH, BatchedProgram
 from tamp_mj.planners.tamp.compiled import batch_states, cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.plan import Step, after
@@ -38,11 +38,26 @@ def test_small_calls_move_to_the_small_binary_once_it_has_paid_and_get_the_full_
         args = (states, moves, booleans, rng.random(rows) < 0.7)
         assert _same(small(dynamics._constants, args), full(dynamics._constants, args))
     assert small.small is True
-    # More rows than the small shape holds run at the full one, whatever was decided.
+    # More rows than the small shape holds run at a larger one, with the full shape's rows.
     states, moves, booleans = random_macro_rows(dynamics.task, dynamics, SMALL_BATCH + 1, rng)
     args = (states, moves, booleans, np.ones(SMALL_BATCH + 1, bool))
     works = small(dynamics._constants, args)[0]
     assert works.shape == (SMALL_BATCH + 1,) and _same(works, full(dynamics._constants, args)[0])
+
+
+def test_middle_chunks_move_to_the_middle_binary_once_it_has_paid_and_get_the_full_batchs_rows_bit_for_bit(monkeypatch):
+    monkeypatch.setattr(batched, "SMALL_CALLS", 2)
+    dynamics = _dynamics()
+    stored = dynamics._programs._macro.program
+    middle, full = BatchedProgram(stored), BatchedProgram(stored)
+    full.runs_at = {size: False for size in full.runs_at}
+    rng = np.random.default_rng(2)
+    for rows in (SMALL_BATCH + 1, MIDDLE_BATCH, 200, BATCH + 3, BATCH + MIDDLE_BATCH + 1):
+        states, moves, booleans = random_macro_rows(dynamics.task, dynamics, rows, rng)
+        args = (states, moves, booleans, rng.random(rows) < 0.7)
+        got = middle(dynamics._constants, args)
+        assert got[0].shape == (rows,) and _same(got, full(dynamics._constants, args))
+    assert middle.runs_at[MIDDLE_BATCH] is True
 
 
 def test_a_program_not_stored_on_disk_never_runs_small():
