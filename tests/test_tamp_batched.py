@@ -31,13 +31,13 @@ def test_small_calls_move_to_the_small_binary_once_it_has_paid_and_get_the_full_
     dynamics = _dynamics()
     stored = dynamics._programs._macro.program
     small, full = BatchedProgram(stored), BatchedProgram(stored)
-    full.small = False
+    full.runs_at[SMALL_BATCH] = False
     rng = np.random.default_rng(1)
     for rows in (5, 17, SMALL_BATCH, 3, 1):
         states, moves, booleans = random_macro_rows(dynamics.task, dynamics, rows, rng)
         args = (states, moves, booleans, rng.random(rows) < 0.7)
         assert _same(small(dynamics._constants, args), full(dynamics._constants, args))
-    assert small.small is True
+    assert small.runs_at[SMALL_BATCH] is True
     # More rows than the small shape holds run at a larger one, with the full shape's rows.
     states, moves, booleans = random_macro_rows(dynamics.task, dynamics, SMALL_BATCH + 1, rng)
     args = (states, moves, booleans, np.ones(SMALL_BATCH + 1, bool))
@@ -61,7 +61,7 @@ def test_middle_chunks_move_to_the_middle_binary_once_it_has_paid_and_get_the_fu
 
 
 def test_a_program_not_stored_on_disk_never_runs_small():
-    assert BatchedProgram(jax.jit(lambda constants, x: x + constants)).small is False
+    assert BatchedProgram(jax.jit(lambda constants, x: x + constants)).runs_at == {SMALL_BATCH: False, MIDDLE_BATCH: False}
 
 
 def test_kept_rates_equal_fresh_ones_and_a_state_seen_before_costs_no_program_call(monkeypatch):

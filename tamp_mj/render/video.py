@@ -123,6 +123,7 @@ class VideoRecorder:
         for view in self.views:
             view.draw(data)
         k = MOVING_VIEW_SHRINK
+        # The last view drawn is still current: read first, it needs no switch of context.
         for i, view in reversed(list(enumerate(self.views[1:], start=1))):
             image = view.read(out=self._shrunk)
             block = frame[:, i * width : (i + 1) * width]

@@ -39,15 +39,6 @@ class BatchedProgram:
         self.runs_at: dict[int, bool | None] = {size: None if stored else False for size in (SMALL_BATCH, MIDDLE_BATCH)}
         self._calls = dict.fromkeys(self.runs_at, 0)
 
-    @property
-    def small(self) -> bool | None:
-        """Whether chunks of up to SMALL_BATCH rows run at that shape (None: not decided yet)."""
-        return self.runs_at[SMALL_BATCH]
-
-    @small.setter
-    def small(self, value: bool | None) -> None:
-        self.runs_at[SMALL_BATCH] = value
-
     def __call__(self, constants: Any, batched: tuple, shared: tuple = ()) -> Any:
         rows = len(jax.tree_util.tree_leaves(batched)[0])
         outputs = []

@@ -32,7 +32,6 @@ GOAL, TIME, BUDGET, STALLED, EMPTY = "goal", "time", "budget", "stalled", "empty
 SPREAD_GAP = 1e-6
 
 
-
 @dataclass
 class Node:
     """A state reached by the search, how far from the start (steps), how it got there, and what is left to try from it.
