@@ -5,7 +5,7 @@
 Part 1 executes the instance's reference plan in physics with each recorder and without one
 (interleaved, so that all see the same load on a shared machine) and prints medians of what video
 adds to the run: frames per second, milliseconds per frame, wall and CPU seconds per second of
-video (the run without video taken off; CPU includes ffmpeg's process), and how far the new frames
+video (the run without video taken off; CPU includes the renderer's and ffmpeg's processes), and how far the new frames
 are from the old ones. Whatever the recorder does in threads or processes is counted. Part 2 runs the main job
 (`python -m tamp_mj.run instance=N --plan P arm=gantry`) with each recorder, each in a fresh process, and
 prints its time split from report.json. The previous recorder is reproduced below as it was: a full multisampled render of
@@ -36,7 +36,7 @@ import tamp_mj.render  # noqa: E402
 from tamp_mj import load_problem  # noqa: E402
 from tamp_mj.executor import Executor  # noqa: E402
 from tamp_mj.planners.reference import reference_plan  # noqa: E402
-from tamp_mj.render import VideoRecorder, draw_state  # noqa: E402
+from tamp_mj.render import SceneView, VideoRecorder, draw_state  # noqa: E402
 from tamp_mj.run import main as run_main  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
@@ -90,21 +90,42 @@ class PreviousRecorder:
 RECORDERS = {"previous": PreviousRecorder, "current": VideoRecorder}
 
 
-def keep_views(recorder, every: int) -> list[np.ndarray]:
-    """Makes the recorder keep a copy of every `every`-th 3D view it renders (no extra rendering); returns the list."""
-    kept: list[np.ndarray] = []
-    owner, name = (recorder.renderer, "render") if isinstance(recorder, PreviousRecorder) else (recorder.views[0], "render")
-    render, count = getattr(owner, name), [0]
+def keep_states(recorder, every: int) -> list[mujoco.MjData]:
+    """Makes the recorder keep a copy of the state of every `every`-th frame it is given; returns the list.
 
-    def keeping(*args, **options):
-        image = render(*args, **options)
+    The current recorder renders in a process of its own, so the views compared are rendered from these
+    states afterwards, each recorder's way, outside the timed run."""
+    kept: list[mujoco.MjData] = []
+    frame, count = recorder.frame, [0]
+
+    def keeping(data):
         if count[0] % every == 0:
-            kept.append(image.copy())
+            copy = mujoco.MjData(data.model)
+            mujoco.mj_copyData(copy, data.model, data)
+            kept.append(copy)
         count[0] += 1
-        return image
+        frame(data)
 
-    setattr(owner, name, keeping)
+    recorder.frame = keeping
     return kept
+
+
+def overview(kind: str, model: mujoco.MjModel, states: list[mujoco.MjData]) -> list[np.ndarray]:
+    """The 3D overview of each state as recorder `kind` renders it."""
+    if kind == "previous":
+        renderer = mujoco.Renderer(model, 480, 640)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        images = []
+        for data in states:
+            renderer.update_scene(data, camera="front_three_quarter")
+            images.append(renderer.render())
+        renderer.close()
+        return images
+    view = SceneView(model, 640, 480, "front_three_quarter")
+    images = [view.render(data) for data in states]
+    view.close()
+    return images
 
 
 def cpu_seconds() -> float:
@@ -121,14 +142,15 @@ def executed(problem, plan, kind: str | None) -> dict:
     with tempfile.TemporaryDirectory() as folder:
         cpu_before, started = cpu_seconds(), time.perf_counter()
         recorder = RECORDERS[kind](scene, Path(folder) / "run.mp4", Path(folder) / "frames") if kind else None
-        views = keep_views(recorder, every=30) if recorder else []
+        states = keep_states(recorder, every=30) if recorder else []
         executor = Executor(problem, scene=scene, observer=recorder)
         executor.run(plan)
         if recorder is not None:
             recorder.close()
-        wall = time.perf_counter() - started
+        wall, cpu = time.perf_counter() - started, cpu_seconds() - cpu_before
         size = (Path(folder) / "run.mp4").stat().st_size if recorder else 0
-    return {"frames": recorder.frames if recorder else 0, "wall": wall, "cpu": cpu_seconds() - cpu_before, "views": views, "bytes": size}
+    views = overview(kind, scene.model, states) if recorder else []
+    return {"frames": recorder.frames if recorder else 0, "wall": wall, "cpu": cpu, "views": views, "bytes": size}
 
 
 def frame_table(problem, plan, runs: int) -> None:

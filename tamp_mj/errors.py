@@ -52,6 +52,10 @@ class PhysicsError(TampError):
     """A physics simulation that became unstable or left the modelled world."""
 
 
+class RendererError(RuntimeError):
+    """A renderer process that ended without finishing its video: a fault of the machine or of OpenGL, not of the input."""
+
+
 class UsageError(TampError):
     """A command-line option that is unknown or has a value the command cannot use."""
 

@@ -13,7 +13,7 @@ import numpy as np
 from tamp_mj import interrupts
 from tamp_mj.abstraction import read_fluents
 from tamp_mj.episode import FAILURES, ExecutorWorld, run_episode
-from tamp_mj.errors import TampError, UsageError
+from tamp_mj.errors import RendererError, TampError, UsageError
 from tamp_mj.executor import Executor, Mismatch, StepRecord, consistency_rate
 from tamp_mj.output_dir import ARTIFACTS, OutputDir, write_json
 from tamp_mj.planners import get_planner
@@ -212,29 +212,34 @@ def execute(options: Options, log=print) -> RunResult:
         from tamp_mj.render import VideoRecorder  # rendering needs OpenGL; load it only when used
 
         recorder = VideoRecorder(scene, options.out / "run.mp4", options.out / "frames")
-    world = ExecutorWorld(Executor(problem, seed=options.seed, scene=scene, observer=recorder), seed=options.seed)
-    log(f"planning with {options.plan} for {problem.name} ...", file=sys.stderr)
-    log(_header())
-    episode = run_episode(
-        world,
-        lambda state, _: plan_for_arm(planner, problem, options.arm, state, options.seed, options.planner_options,
-                                      noise_seed=options.seed),
-        horizon=problem.horizon,
-        replan=options.replan,
-        stop_at_mismatch=options.stop_at_mismatch,
-        on_step=lambda step: log(_row(step.record)),
-        on_late=lambda step: log(_late_row(step.record)),
-        on_replan=lambda steps: log(f"replanning from the physical state after step {steps - 1} ...", file=sys.stderr),
-    )
-    executor = world.executor
-    if episode.stop in FAILURES:
-        log(f"stopped: {episode.reason}", file=sys.stderr)
-    rendering = executor.timing.observer
-    if recorder is not None:
-        log(f"finishing the video ({recorder.frames} frames) ...", file=sys.stderr)
-        started = time.perf_counter()
-        recorder.close()
-        rendering += time.perf_counter() - started
+    try:
+        world = ExecutorWorld(Executor(problem, seed=options.seed, scene=scene, observer=recorder), seed=options.seed)
+        log(f"planning with {options.plan} for {problem.name} ...", file=sys.stderr)
+        log(_header())
+        episode = run_episode(
+            world,
+            lambda state, _: plan_for_arm(planner, problem, options.arm, state, options.seed, options.planner_options,
+                                          noise_seed=options.seed),
+            horizon=problem.horizon,
+            replan=options.replan,
+            stop_at_mismatch=options.stop_at_mismatch,
+            on_step=lambda step: log(_row(step.record)),
+            on_late=lambda step: log(_late_row(step.record)),
+            on_replan=lambda steps: log(f"replanning from the physical state after step {steps - 1} ...", file=sys.stderr),
+        )
+        executor = world.executor
+        if episode.stop in FAILURES:
+            log(f"stopped: {episode.reason}", file=sys.stderr)
+        rendering = executor.timing.observer
+        if recorder is not None:
+            log(f"finishing the video ({recorder.frames} frames) ...", file=sys.stderr)
+            started = time.perf_counter()
+            recorder.close()
+            rendering += time.perf_counter() - started
+    except BaseException:
+        if recorder is not None:
+            recorder.abort()  # its files go with the staging directory; no renderer may still write there
+        raise
     records = [step.record for step in episode.steps]
     return RunResult(
         options=options,
@@ -385,6 +390,9 @@ def _main(argv: list[str]) -> int:
             return _bad_input(error)
         if isinstance(error, OSError):
             print(f"error: {error.filename or ''}: {error.strerror or error}", file=sys.stderr)
+            return 1
+        if isinstance(error, RendererError):
+            print(f"error: {error}", file=sys.stderr)
             return 1
         if isinstance(error, KeyboardInterrupt):
             where = f"; {options.out} is as the previous run left it" if output is not None else ""
