@@ -23,6 +23,7 @@ import signal
 import struct
 import subprocess
 import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Sequence
@@ -46,7 +47,7 @@ F_SETPIPE_SZ = getattr(fcntl, "F_SETPIPE_SZ", 1031)
 
 @dataclass(frozen=True)
 class Setup:
-    """What the renderer process needs to start: the model, where to write, frame rate and sizes, cameras."""
+    """What the renderer process needs to start: the model, where to write, frame rate and sizes, cameras, the first drawing."""
 
     model: mujoco.MjModel
     video: Path
@@ -54,14 +55,20 @@ class Setup:
     width: int
     height: int
     cameras: tuple[str, ...]
+    drawing: np.ndarray
 
 
 class RendererProcess:
-    """A process of its own that renders `model`'s states into an MP4 at `video` and PNG key frames."""
+    """A process of its own that renders `model`'s states into an MP4 at `video` and PNG key frames, beside
+    `drawing` until another is given."""
 
-    def __init__(self, model: mujoco.MjModel, video: Path, fps: float, width: int, height: int, cameras: Sequence[str]) -> None:
+    def __init__(
+        self, model: mujoco.MjModel, video: Path, fps: float, width: int, height: int, cameras: Sequence[str],
+        drawing: np.ndarray,
+    ) -> None:
         self.placements = Placements(model)
         self.drawing_shape = (height, width, 3)
+        _check_drawing(drawing, self.drawing_shape)
         results, results_for_child = os.pipe()
         env = dict(os.environ)
         # The child imports the tamp_mj that this process runs, wherever sys.path found it.
@@ -79,12 +86,17 @@ class RendererProcess:
             fcntl.fcntl(self.process.stdin.fileno(), F_SETPIPE_SZ, PIPE_BYTES)
         except OSError:
             pass  # a smaller pipe only lets the physics run less far ahead
-        self._send(SETUP, pickle.dumps(Setup(model, video.resolve(), fps, width, height, tuple(cameras))))
+        setup = pickle.dumps(Setup(model, video.resolve(), fps, width, height, tuple(cameras), drawing))
+        # The model is megabytes, more than the pipe holds: written by a thread, it does not hold this
+        # process back (its planning) until the renderer has started and read it.
+        self._closed = False
+        message = HEADER.pack(SETUP, len(setup)) + setup
+        self._setup = threading.Thread(target=self._write, args=(message,), name="renderer setup", daemon=True)
+        self._setup.start()
 
     def drawing(self, image: np.ndarray) -> None:
         """The drawing that the frames from now on show beside the 3D views."""
-        if image.shape != self.drawing_shape or image.dtype != np.uint8:
-            raise ValueError(f"a drawing must be {self.drawing_shape} uint8, got {image.shape} {image.dtype}")
+        _check_drawing(image, self.drawing_shape)
         self._send(DRAWING, np.ascontiguousarray(image).tobytes())
 
     def frame(self, data: mujoco.MjData) -> None:
@@ -97,12 +109,15 @@ class RendererProcess:
 
     def close(self) -> None:
         """Waits until every frame sent is written and the video finished; raises what stopped the renderer, if anything."""
+        if self._closed:
+            return
         self._send(CLOSE, b"")
         self.process.stdin.close()
         self._finish()
 
     def abort(self) -> None:
         """Stops the renderer and its encoder at once, leaving the video unfinished."""
+        self._closed = True
         if self.process.poll() is None:
             try:
                 os.killpg(self.process.pid, signal.SIGKILL)
@@ -112,15 +127,23 @@ class RendererProcess:
         self._results.close()
 
     def _send(self, kind: int, payload: bytes) -> None:
-        if select.select([self._results], [], [], 0)[0]:
+        if self._closed:
+            raise RendererError("the renderer process has been closed")
+        self._setup.join()
+        if select.select([self._results], [], [], 0)[0] or not self._write(HEADER.pack(kind, len(payload)) + payload):
             self._finish()  # the renderer stopped early: say why
+
+    def _write(self, message: bytes) -> bool:
+        """Writes a message to the renderer; False if it is gone."""
         try:
-            self.process.stdin.write(HEADER.pack(kind, len(payload)) + payload)
+            self.process.stdin.write(message)
         except BrokenPipeError:
-            self._finish()
+            return False
+        return True
 
     def _finish(self) -> None:
         """Reads the renderer's result and waits for it to end; raises its error, if any."""
+        self._closed = True
         result = self._results.read()
         code = self.process.wait()
         self._results.close()
@@ -133,6 +156,11 @@ class RendererProcess:
                 raise outcome
             return
         raise RendererError(f"the renderer process ended with exit code {code} before finishing the video")
+
+
+def _check_drawing(image: np.ndarray, shape: tuple[int, int, int]) -> None:
+    if image.shape != shape or image.dtype != np.uint8:
+        raise ValueError(f"a drawing must be {shape} uint8, got {image.shape} {image.dtype}")
 
 
 def serve(messages: BinaryIO, results: BinaryIO) -> None:
@@ -148,7 +176,7 @@ def serve(messages: BinaryIO, results: BinaryIO) -> None:
     data = mujoco.MjData(setup.model)
     compositor = Compositor(setup.model, setup.width, setup.height, setup.cameras)
     encoder = Encoder(setup.video, setup.fps)
-    drawing = np.zeros((setup.height, setup.width, 3), dtype=np.uint8)
+    drawing = setup.drawing
     while True:
         kind, payload = _read(messages)
         if kind == DRAWING:

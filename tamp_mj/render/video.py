@@ -47,8 +47,8 @@ class VideoRecorder:
             self.key_frames.mkdir(parents=True, exist_ok=True)
         self.frames = 0
         self.panel = StatePanel(scene.problem, width, height)
-        self.renderer = RendererProcess(scene.model, self.video, fps, width, height, cameras)
-        self.renderer.drawing(self.panel.draw(scene.problem.initial, "start"))
+        self.renderer = RendererProcess(scene.model, self.video, fps, width, height, cameras,
+                                        self.panel.draw(scene.problem.initial, "start"))
         self._caption = ""
 
     def begin_step(self, step: int, action: str, predicted: SymbolicState) -> None:
