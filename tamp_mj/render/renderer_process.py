@@ -8,7 +8,7 @@ placements (`placements.py`, 13 KB for instance 1 with the Jaco) and each new dr
 symbolic state through a pipe; the pipe's buffer bounds how far the physics may run ahead.
 
 The process is started as `python -m tamp_mj.render.renderer_process RESULTS_FD`, without a fork
-that runs Python (the run's process may hold JAX's threads), in a session of its own: Ctrl-C
+that runs Python (the run's process may hold JAX's threads), in a process group of its own: Ctrl-C
 reaches the run's process, which decides what happens to the video. It reads messages on its
 standard input and writes one result, done or the error that stopped it, to RESULTS_FD.
 """
@@ -44,6 +44,10 @@ PIPE_BYTES = 1 << 20
 
 F_SETPIPE_SZ = getattr(fcntl, "F_SETPIPE_SZ", 1031)
 
+# A process group of its own keeps the terminal's Ctrl-C from the renderer and its ffmpeg, and lets `abort`
+# stop both; it stays in the run's session, so that the scheduler shares the CPU out to the run as a whole.
+_OWN_PROCESS_GROUP = {"process_group": 0} if sys.version_info >= (3, 11) else {"start_new_session": True}
+
 
 @dataclass(frozen=True)
 class Setup:
@@ -77,7 +81,7 @@ class RendererProcess:
         try:
             self.process = subprocess.Popen(
                 [sys.executable, "-m", __name__, str(results_for_child)], stdin=subprocess.PIPE, bufsize=0,
-                pass_fds=(results_for_child,), env=env, start_new_session=True,
+                pass_fds=(results_for_child,), env=env, **_OWN_PROCESS_GROUP,
             )
         finally:
             os.close(results_for_child)
