@@ -68,31 +68,36 @@ def test_a_state_unpacked_from_its_placements_renders_as_the_simulated_state_its
         view.close()
 
 
+class Tee(Frames):
+    """An observer that hands every call on to a recorder and keeps, in order, each frame's data and each step's drawing."""
+
+    def __init__(self, recorder: VideoRecorder, problem) -> None:
+        super().__init__()
+        self.recorder, self.problem = recorder, problem
+        self.shown: list = [draw_state(problem, problem.initial, "start", WIDTH, HEIGHT)]
+
+    def begin_step(self, step, action, predicted) -> None:
+        self.recorder.begin_step(step, action, predicted)
+        self.shown.append(draw_state(self.problem, predicted, f"step {step}: {action}", WIDTH, HEIGHT))
+
+    def frame(self, data) -> None:
+        self.recorder.frame(data)
+        self.shown.append(_copy(data))
+
+
 def test_the_renderer_processs_video_is_byte_for_byte_the_one_encoded_in_the_runs_own_process(instance0, tmp_path):
     scene = build_scene(instance0)
     recorder = VideoRecorder(scene, tmp_path / "process.mp4", fps=FPS, width=WIDTH, height=HEIGHT)
-    frames = Frames()
-
-    class Both(Frames):
-        def begin_step(self, step, action, predicted):
-            recorder.begin_step(step, action, predicted)
-            frames.data.append(("drawing", step, action, predicted))
-
-        def frame(self, data):
-            recorder.frame(data)
-            frames.data.append(_copy(data))
-
-    Executor(instance0, scene=scene, observer=Both()).run([A.move(2, 0), A.extend()])
+    tee = Tee(recorder, instance0)
+    Executor(instance0, scene=scene, observer=tee).run([A.move(2, 0), A.extend()])
     recorder.close()
     compositor = Compositor(scene.model, WIDTH, HEIGHT, CAMERAS)
     encoder = Encoder(tmp_path / "here.mp4", FPS)
-    drawing = draw_state(instance0, instance0.initial, "start", WIDTH, HEIGHT)
-    for item in frames.data:
-        if isinstance(item, tuple):
-            _, step, action, predicted = item
-            drawing = draw_state(instance0, predicted, f"step {step}: {action}", WIDTH, HEIGHT)
+    for shown in tee.shown:
+        if isinstance(shown, np.ndarray):
+            drawing = shown
         else:
-            encoder.append(compositor.compose(item, drawing))
+            encoder.append(compositor.compose(shown, drawing))
     encoder.close()
     compositor.close()
     assert recorder.frames > 3
