@@ -45,3 +45,20 @@ def test_a_pick_up_gets_its_shortest_working_move_and_the_working_one_farthest_f
     works = dynamics.macro(batch_states([state] * len(judged), task.state_names, len(judged)),
                            np.stack([p.move for _, p in judged]), booleans, np.ones(len(judged), bool))[0]
     assert works.all()
+
+
+def test_a_sampled_proposal_carries_the_outcome_of_its_macro_step_run_alone_bit_for_bit():
+    task, dynamics, state = _extended_at_instance_1()
+    pick_ups = [b for b in task.booleans if b.name == "pick-up"]
+    proposer = MoveProposer(dynamics, 64, 0, 1 / 3, 0.02, 10.0, 0.05, 3, np.random.default_rng(0))
+    judged = [(b, p) for b, moves in zip(pick_ups, proposer.sample([(state, b) for b in pick_ups], variants=True))
+              for p in moves]
+    assert {p.source for _, p in judged} == {"sampling", "snapping"}
+    for b, proposal in judged:
+        booleans = {n: np.zeros((1,) + task.action_shape(n), bool) for n in dynamics.boolean_names}
+        booleans[b.name][(0,) + b.index] = True
+        _, nxt, reward, _, _ = dynamics.macro(batch_states([state], task.state_names, 1), proposal.move[None], booleans,
+                                              np.ones(1, bool))
+        after, earned = proposal.outcome
+        assert earned == float(reward[0])
+        assert all(np.array_equal(after[n], nxt[n][0]) for n in task.state_names)

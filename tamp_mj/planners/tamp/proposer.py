@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tamp_mj.planners.tamp.compiled import batch_states
+from tamp_mj.planners.tamp.compiled import batch_states, state_row
 from tamp_mj.planners.tamp.batched import BATCH
 from tamp_mj.planners.tamp.dynamics import Dynamics
 from tamp_mj.planners.tamp.sensitivity import Sensitivities
@@ -21,11 +21,31 @@ SNAPPED = 8
 
 @dataclass(frozen=True)
 class Proposal:
-    """A move found for one request, and how: by sampling (iteration 0), by the gradient (iteration > 0), or by snapping."""
+    """A move found for one request, and how: by sampling (iteration 0), by the gradient (iteration > 0), or by snapping.
+
+    `outcome` is the exact state after the macro step and its reward, where the batch that judged the move had them.
+    """
 
     move: np.ndarray
     iteration: int | None
     source: str
+    outcome: tuple[State, float] | None = None
+
+
+@dataclass(frozen=True)
+class Judged:
+    """Moves judged in one exact batch (`MoveProposer.judged`): request i's cold samples are rows i*k to (i+1)*k, and
+    `snapped[i]` holds the rows of its working snapped variants, shortest first."""
+
+    moves: np.ndarray
+    works: np.ndarray
+    nxt: dict[str, np.ndarray]
+    reward: np.ndarray
+    snapped: list[np.ndarray]
+
+    def proposal(self, row: int, iteration: int | None, source: str) -> Proposal:
+        """The move of `row`, with its outcome."""
+        return Proposal(self.moves[row], iteration, source, (state_row(self.nxt, row), float(self.reward[row])))
 
 
 @dataclass
@@ -105,52 +125,67 @@ class MoveProposer:
             return []
         k = self.samples
         starts = self.cold_samples(requests)
-        rows = len(requests) * k
-        states, booleans, has_boolean = self._rows(requests, rows)
-        moves = np.concatenate(starts)
-        works = self.sensitivities.macro(states, moves, booleans, has_boolean, list(rates_of))[0].reshape(len(requests), k)
+        # Snapping rides in the samples' batch wherever it may be needed: a program call costs about the same for
+        # 64 rows as for 1024, so snapping a request that turns out to need none costs rows, not a call.
+        judged = self.judged(requests, starts, [variants or b is None or snap_failed for _, b in requests], rates_of)
+        works = judged.works[:len(requests) * k].reshape(len(requests), k)
         if not variants:
             self.stats.requests += len(requests)
             self.stats.sampled += len(requests)
         results: list[list[Proposal]] = []
-        need_snap = [i for i, (_, b) in enumerate(requests)
-                     if variants or b is None or (snap_failed and not works[i].any())]
-        snaps = dict(zip(need_snap, self.snapped_samples([requests[i] for i in need_snap], [starts[i] for i in need_snap])))
         for i, (_, boolean) in enumerate(requests):
-            ok = starts[i][works[i]]
+            ok = i * k + np.flatnonzero(works[i])
             if boolean is not None:
                 # The shortest working move first: it disturbs the least of what the plan has not planned yet.
-                ok = ok[np.argsort(np.abs(ok).sum(axis=1), kind="stable")]
-            found = [Proposal(m, 0, "sampling") for m in ok]
-            snapped = [Proposal(m, None, "snapping") for m in snaps.get(i, ())]
+                ok = ok[np.argsort(np.abs(judged.moves[ok]).sum(axis=1), kind="stable")]
+            snapped = judged.snapped[i] if boolean is None or variants or not len(ok) else ok[:0]
             if boolean is None or variants:
-                results.append(_distinct(found[:self.move_successors] + snapped[:self.move_successors]))
+                count = self.move_successors
+                results.append(_distinct([judged.proposal(r, 0, "sampling") for r in ok[:count]]
+                                         + [judged.proposal(r, None, "snapping") for r in snapped[:count]]))
                 continue
-            pool = found or snapped
-            chosen = pool[:1]
+            pool, source, iteration = (ok, "sampling", 0) if len(ok) else (snapped, "snapping", None)
+            chosen = [judged.proposal(pool[0], iteration, source)] if len(pool) else []
             if chosen:
                 self._count(chosen[0])
             if len(pool) > 1:
                 # The farthest too: where the search comes out of a move changes what the plan can do next
                 # (how far ahead of the arm a picked-up can sits), which the shortest alone leaves to chance.
-                chosen.append(max(pool[1:], key=lambda p: float(np.abs(p.move - chosen[0].move).sum())))
+                first = judged.moves[pool[0]]
+                farthest = max(pool[1:], key=lambda r: float(np.abs(judged.moves[r] - first).sum()))
+                chosen.append(judged.proposal(farthest, iteration, source))
             results.append(chosen)
         return results
 
-    def snapped_samples(self, requests: list[tuple[State, BooleanAction | None]],
-                        starts: list[np.ndarray]) -> list[np.ndarray]:
-        """Per request, the snapped variants of its first SNAPPED samples that the exact model accepts (shortest first)."""
-        if not requests or self.snap_radius <= 0.0:
-            return [np.zeros((0, self.dynamics.dims)) for _ in requests]
-        k = min(SNAPPED, self.samples)
-        states, booleans, has_boolean = self._rows(requests, len(requests) * k, k)
-        variants, works = self._snapped(requests, states, booleans, has_boolean,
-                                        np.concatenate([s[:k] for s in starts]), k)
-        out = []
-        for i in range(len(requests)):
-            found = variants[i * k:(i + 1) * k][works[i * k:(i + 1) * k]]
-            out.append(found[np.argsort(np.abs(found).sum(axis=1), kind="stable")])
-        return out
+    def judged(self, requests: list[tuple[State, BooleanAction | None]], starts: list[np.ndarray],
+               snapping: list[bool], rates_of: list[State] = ()) -> Judged:
+        """Every request's cold samples `starts`, and the snapped variants of the first SNAPPED of them where
+        `snapping`, judged in one exact batch; the rates at the states of `rates_of` are read off it and kept."""
+        k = self.samples
+        states, booleans, has_boolean = self._rows(requests, len(requests) * k)
+        moves = np.concatenate(starts)
+        snapped_requests = [i for i, snaps in enumerate(snapping) if snaps] if self.snap_radius > 0.0 else []
+        variant_of = np.zeros(0, int)
+        if snapped_requests:
+            per = min(SNAPPED, k)
+            asked = [requests[i] for i in snapped_requests]
+            snap_states, snap_booleans, snap_has = self._rows(asked, len(asked) * per, per)
+            variants = self._snap_variants(asked, snap_states, np.concatenate([starts[i][:per] for i in snapped_requests]), per)
+            # Only the variants that reached a landmark are judged: the others are no moves at all.
+            rows, columns = np.nonzero(~np.isnan(variants).any(axis=2))
+            variant_of = rows // per
+            states = {n: np.concatenate([v, snap_states[n][rows]]) for n, v in states.items()}
+            booleans = {n: np.concatenate([v, snap_booleans[n][rows]]) for n, v in booleans.items()}
+            has_boolean = np.concatenate([has_boolean, snap_has[rows]])
+            moves = np.concatenate([moves, variants[rows, columns]])
+        works, nxt, reward, _, _ = self.sensitivities.macro(states, moves, booleans, has_boolean, list(rates_of))
+        snapped = [np.zeros(0, int) for _ in requests]
+        first_variant = len(requests) * k
+        for j, i in enumerate(snapped_requests):
+            found = first_variant + np.flatnonzero(variant_of == j)
+            found = found[works[found]]
+            snapped[i] = found[np.argsort(np.abs(moves[found]).sum(axis=1), kind="stable")]
+        return Judged(moves, works, nxt, reward, snapped)
 
     def refine(self, requests: list[tuple[State, BooleanAction | None]],
                deadline: float | None = None) -> list[list[Proposal] | None]:
@@ -272,21 +307,13 @@ class MoveProposer:
             results.append(found)
         return results
 
-    def _snapped(self, requests, states, booleans, has_boolean, final, per_request: int | None = None):
+    def _snapped(self, requests, states, booleans, has_boolean, final):
         """Snapped variants of every final move, (rows, variants, dims), and which of them the exact model accepts."""
         dyn = self.dynamics
-        k = self.samples if per_request is None else per_request
         size = len(final)
         if self.snap_radius <= 0.0:
             return np.zeros((size, 0, dyn.dims)), np.zeros((size, 0), bool)
-        # Requests from one state share its landmarks.
-        landmarks_of = {id(s): self._landmarks(s) for s, _ in requests}
-        per_request = [np.repeat(landmarks_of[id(s)][None], k, axis=0) for s, _ in requests]
-        landmarks = np.concatenate(per_request + [np.repeat(per_request[-1][:1], size - len(requests) * k, axis=0)])
-        order, base, rates = self._sensitivity(requests)
-        per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
-        per_row = np.concatenate([per_row, np.full(size - len(per_row), per_row[-1])])
-        variants = snap(dyn, states, final, landmarks, self.snap_radius, rates=(base[per_row], rates[per_row]))
+        variants = self._snap_variants(requests, states, final, self.samples)
         # Only the variants that reached a landmark are judged: the others are no moves at all.
         rows, columns = np.nonzero(~np.isnan(variants).any(axis=2))
         works = np.zeros(variants.shape[:2], bool)
@@ -294,6 +321,19 @@ class MoveProposer:
             works[rows, columns] = dyn.macro({n: v[rows] for n, v in states.items()}, variants[rows, columns],
                                              {n: v[rows] for n, v in booleans.items()}, has_boolean[rows])[0]
         return variants, works
+
+    def _snap_variants(self, requests, states, final, k: int) -> np.ndarray:
+        """Snapped variants of every final move (`k` rows per request, then padding), (rows, variants, dims); NaN where
+        a variant reached no landmark."""
+        size = len(final)
+        # Requests from one state share its landmarks.
+        landmarks_of = {id(s): self._landmarks(s) for s, _ in requests}
+        per_request = [np.repeat(landmarks_of[id(s)][None], k, axis=0) for s, _ in requests]
+        landmarks = np.concatenate(per_request + [np.repeat(per_request[-1][:1], size - len(requests) * k, axis=0)])
+        order, base, rates = self._sensitivity(requests)
+        per_row = np.array([order.index(id(s)) for s, _ in requests for _ in range(k)], dtype=int)
+        per_row = np.concatenate([per_row, np.full(size - len(per_row), per_row[-1])])
+        return snap(self.dynamics, states, final, landmarks, self.snap_radius, rates=(base[per_row], rates[per_row]))
 
     def _choose(self, moves, objective, works, snapped, snapped_works, alone: bool) -> list[Proposal]:
         """The moves to return for one request.

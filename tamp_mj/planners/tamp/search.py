@@ -377,13 +377,20 @@ class Search:
             if moves == [] or (b is None and stage == EXPAND):
                 node.pending.append(b)
         macro_rows = [(node, proposal, b) for (node, b), moves in zip(requests, proposals) for proposal in moves or ()]
-        if macro_rows:
-            works, nxt, reward = self._macro_rows([(n.state, p.move, b) for n, p, b in macro_rows])
-            for i, (node, proposal, boolean) in enumerate(macro_rows):
-                if works[i]:
-                    steps = [Step(move=proposal.move, origin=proposal.source)]
-                    steps += [Step(booleans=(boolean,))] if boolean is not None else []
-                    found.append((node, steps, state_row(nxt, i), float(reward[i])))
+        # Sampling's proposals come with their outcome (from the batch that judged them); the gradient's are judged here.
+        unjudged = [(n.state, p.move, b) for n, p, b in macro_rows if p.outcome is None]
+        works, nxt, reward = self._macro_rows(unjudged) if unjudged else (None, None, None)
+        row = 0
+        for node, proposal, boolean in macro_rows:
+            if proposal.outcome is None:
+                outcome = (state_row(nxt, row), float(reward[row])) if works[row] else None
+                row += 1
+            else:
+                outcome = proposal.outcome
+            if outcome is not None:
+                steps = [Step(move=proposal.move, origin=proposal.source)]
+                steps += [Step(booleans=(boolean,))] if boolean is not None else []
+                found.append((node, steps, *outcome))
         return self._children(found)
 
     def _children(self, found: list[tuple[Node, list[Step], State, float]],
@@ -423,13 +430,14 @@ class Search:
         asked = [(node.state, b) for _, (node, b) in requests]
         drawn = self.proposer.cold_samples(asked)
         # Snapped variants land a fluent exactly on a landmark (edge to edge with another can).
-        snapped = self.proposer.snapped_samples(asked, drawn)
-        counts = [len(d) + len(s) for d, s in zip(drawn, snapped)]
-        bounds = np.concatenate([[0], np.cumsum(counts)])
-        moves = np.concatenate([m for d, s in zip(drawn, snapped) for m in (d, s)])
-        origins = [o for d, s in zip(drawn, snapped) for o in ["sampling"] * len(d) + ["snapping"] * len(s)]
-        works, nxt, reward = self._macro_rows([(node.state, moves[row], b) for i, (_, (node, b)) in enumerate(requests)
-                                               for row in range(bounds[i], bounds[i + 1])])
+        judged = self.proposer.judged(asked, drawn, [True] * len(asked))
+        k = self.proposer.samples
+        batch_rows = [np.concatenate([np.arange(i * k, (i + 1) * k), snapped]) for i, snapped in enumerate(judged.snapped)]
+        bounds = np.concatenate([[0], np.cumsum([len(r) for r in batch_rows])])
+        order = np.concatenate(batch_rows)
+        moves, works, reward = judged.moves[order], judged.works[order], judged.reward[order]
+        nxt = {n: v[order] for n, v in judged.nxt.items()}
+        origins = [o for d, s in zip(drawn, judged.snapped) for o in ["sampling"] * len(d) + ["snapping"] * len(s)]
         landed = real_entries(self.dynamics, nxt)
         without = real_entries(self.dynamics, alone)
         found, displacements = [], []
