@@ -7,7 +7,7 @@ import numpy as np
 from tamp_mj import load_problem
 from tamp_mj.planners.tamp.compiled import cached, task_key
 from tamp_mj.planners.tamp.dynamics import Dynamics
-from tamp_mj.planners.tamp.plan import KnownSteps, Step, trajectory
+from tamp_mj.planners.tamp.plan import KnownSteps, Step, branch_goal_steps, trajectory
 from tamp_mj.planners.tamp.task import Task
 
 
@@ -29,3 +29,20 @@ def test_known_steps_give_the_fresh_trajectory_bit_for_bit_and_run_a_step_seen_b
     changed = plan[:2] + [Step(move=np.full(dynamics.dims, 0.5))]
     again, _ = trajectory(dynamics, start, changed, known)
     assert len(calls) == 1 and all(a is b for a, b in zip(again[:3], first[:3]))
+
+
+def test_the_plan_a_branch_rollout_runs_beside_its_branches_is_known_afterwards_bit_for_bit(monkeypatch):
+    problem = load_problem(1)
+    task = Task.from_model(problem.model, problem.domain_path, problem.instance_path)
+    dynamics = cached(("dynamics",) + task_key(task) + (1.0,), lambda: Dynamics(task, 1.0))
+    start = {n: np.asarray(v) for n, v in task.initial.items()}
+    plan = [Step(move=np.full(dynamics.dims, 0.25)), Step(booleans=(task.booleans[0],)), Step(move=np.full(dynamics.dims, -0.5))]
+    fresh, _ = trajectory(dynamics, start, plan)
+    known = KnownSteps(dynamics)
+    branch_goal_steps(dynamics, start, plan, [(len(plan), [])], known=known)
+    calls = []
+    step = dynamics.step
+    monkeypatch.setattr(dynamics, "step", lambda *a: calls.append(a) or step(*a))
+    kept, _ = trajectory(dynamics, start, plan, known)
+    assert not calls
+    assert all(np.array_equal(a[n], b[n]) for a, b in zip(kept, fresh) for n in task.state_names)

@@ -69,7 +69,8 @@ def rollout(dynamics: Dynamics, start: State, plans: list[list[Step]]) -> Rollou
 
 
 def branch_goal_steps(dynamics: Dynamics, start: State, steps: list[Step],
-                      branches: list[tuple[int, list[Step]]], idle_fails: bool = False) -> list[int | None]:
+                      branches: list[tuple[int, list[Step]]], idle_fails: bool = False,
+                      known: "KnownSteps | None" = None) -> list[int | None]:
     """The step at which each variant of a plan first earns reward (None: never), where a variant (b, suffix) is the
     plan's first b steps and then `suffix`.
 
@@ -78,6 +79,7 @@ def branch_goal_steps(dynamics: Dynamics, start: State, steps: list[Step],
     out of steps. The same verdicts as rolling out every whole variant, in fewer and smaller
     batches. With `idle_fails`, a variant also leaves it, unreached, at the first of its own
     steps that changes nothing: the passes that use it look for plans whose every step acts.
+    The plan's own steps are kept in `known`, if given: a pass's last round rolls out the plan it returns.
     """
     task = dynamics.task
     count = len(branches)
@@ -113,6 +115,8 @@ def branch_goal_steps(dynamics: Dynamics, start: State, steps: list[Step],
         if plan_row:
             if plan_goal is None and reward[0]:
                 plan_goal = t + 1
+            if known is not None:
+                known.keep(state_row(plan_state, 0), steps[t], state_row(nxt, 0), bool(reward[0]))
             plan_state = {n: v[:1] for n, v in nxt.items()}
             nxt, reward = {n: v[1:] for n, v in nxt.items()}, reward[1:]
         goal[active[reward]] = t + 1
@@ -187,6 +191,10 @@ class KnownSteps:
         if key not in self._after:
             self._after[key] = _run(self.dynamics, state, step)
         return self._after[key]
+
+    def keep(self, state: State, step: Step, after: State, rewarded: bool) -> None:
+        """Keeps a step run elsewhere (a row of a larger batch, bit for bit the same as running it alone)."""
+        self._after.setdefault((_state_bytes(self.dynamics.task, state), _step_key(step)), (after, rewarded))
 
 
 def _run(dynamics: Dynamics, state: State, step: Step) -> tuple[State, bool]:

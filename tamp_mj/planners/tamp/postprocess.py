@@ -68,9 +68,9 @@ def polish(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]],
     sent to another shelf and back, where what it did there is folded away. `known` keeps the exact steps the passes
     run: each pass rolls out the plan the last one left."""
     known = known if known is not None else KnownSteps(dynamics)
-    steps = tidy_moves(dynamics, start, [s for m in shorten(dynamics, start, macros) for s in m], known)
+    steps = tidy_moves(dynamics, start, [s for m in shorten(dynamics, start, macros, known) for s in m], known)
     while True:
-        folded = fold_moves(dynamics, start, steps)
+        folded = fold_moves(dynamics, start, steps, known)
         if len(folded) == len(steps):
             return steps
         # A folded move may carry a component the exact model ignores.
@@ -114,15 +114,17 @@ the plan's length, and on 19 plans of the benchmark's classes (up to 92 macro st
 removed one or two."""
 
 
-def shorten(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]]) -> list[tuple[Step, ...]]:
+def shorten(dynamics: Dynamics, start: State, macros: list[tuple[Step, ...]],
+            known: KnownSteps | None = None) -> list[tuple[Step, ...]]:
     """Removes runs of up to LONGEST_CUT macro steps (detours) as long as the plan still earns its reward; the shortest
-    such plan wins."""
+    such plan wins. `known` keeps the exact steps of the plans rolled out."""
     while len(macros) > 1:
         candidates = [(i, j) for i in range(len(macros)) for j in range(i + 1, min(i + LONGEST_CUT, len(macros)) + 1)
                       if j - i < len(macros)]
         steps = [step for macro in macros for step in macro]
         bounds = np.cumsum([0] + [len(m) for m in macros])
-        reached = branch_goal_steps(dynamics, start, steps, [(bounds[i], steps[bounds[j]:]) for i, j in candidates])
+        reached = branch_goal_steps(dynamics, start, steps, [(bounds[i], steps[bounds[j]:]) for i, j in candidates],
+                                    known=known)
         working = [(len(steps) - (bounds[j] - bounds[i]), k) for k, (i, j) in enumerate(candidates)
                    if reached[k] is not None]
         if not working:
@@ -137,7 +139,7 @@ Fold = tuple[int, int | None]
 """A fold of a plan's move step k: dropped (None), or added to move step `other` of the same plan."""
 
 
-def fold_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step]:
+def fold_moves(dynamics: Dynamics, start: State, steps: list[Step], known: KnownSteps | None = None) -> list[Step]:
     """Drops move steps where the plan still earns its reward with the move left out or added to the plan's next or
     previous move, until no fold makes it shorter.
 
@@ -147,7 +149,8 @@ def fold_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step
     already stands; the exact model decides whether it still works there. Each round checks
     every single fold, then the working ones together: the best, then the best two that touch
     different steps, and so on, and keeps the shortest plan of all (a round costs a rollout
-    per step of the plan, so taking several folds in one round saves rounds).
+    per step of the plan, so taking several folds in one round saves rounds). `known` keeps the exact steps of the
+    plans rolled out.
     """
     while True:
         moving = [k for k, step in enumerate(steps) if step.is_move and step.move is not None and np.any(step.move)]
@@ -157,7 +160,7 @@ def fold_moves(dynamics: Dynamics, start: State, steps: list[Step]) -> list[Step
             folds += [(k, moving[p]) for p in (position - 1, position + 1) if 0 <= p < len(moving)]
         if not folds:
             return steps
-        singles = _fold_goals(dynamics, start, steps, [[f] for f in folds])
+        singles = _fold_goals(dynamics, start, steps, [[f] for f in folds], known)
         working = sorted((goal, i) for i, goal in enumerate(singles) if goal is not None and goal < len(steps))
         if not working:
             return steps
@@ -187,13 +190,14 @@ def _folded(steps: list[Step], folds: list[Fold]) -> list[Step]:
     return [step for i, step in enumerate(folded) if i not in dropped]
 
 
-def _fold_goals(dynamics: Dynamics, start: State, steps: list[Step], groups: list[list[Fold]]) -> list[int | None]:
+def _fold_goals(dynamics: Dynamics, start: State, steps: list[Step], groups: list[list[Fold]],
+                known: KnownSteps | None = None) -> list[int | None]:
     """The step at which the plan with each group of folds applied earns its reward (None: never, or a step idle)."""
     branches = []
     for group in groups:
         first = min(step for fold in group for step in fold if step is not None)
         branches.append((first, _folded(steps, group)[first:]))
-    return branch_goal_steps(dynamics, start, steps, branches, idle_fails=True)
+    return branch_goal_steps(dynamics, start, steps, branches, idle_fails=True, known=known)
 
 
 def merge_concurrent(dynamics: Dynamics, start: State, steps: list[Step],
