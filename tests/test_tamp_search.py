@@ -75,7 +75,9 @@ def test_without_restarts_or_spreading_the_search_is_one_plain_attempt_that_spen
     seed, spec = CROWDED
     task = _task(load_problem(generate_instance(seed, tmp_path / "crowded.rddl", spec)))
     with pytest.raises(PlanningError) as failure:
-        plan_task(task, None, 0, {"progress": False, "restarts": False, "spread_first": False, "max_expansions": 60})
+        # One state per batch on plateaus too: widening there alone gets through this layout within the budget.
+        plan_task(task, None, 0, {"progress": False, "restarts": False, "spread_first": False, "plateau_batch": 1,
+                                  "max_expansions": 60})
     search = failure.value.info["search"]
     assert search["attempts"] == [{"stopped": "budget", "steps": None}]
     assert search["stopped"] == "budget spent (60 expansions)"
@@ -163,3 +165,17 @@ def _step(dynamics: Dynamics, action) -> Step:
     booleans = tuple(b for b in task.booleans if bool(np.asarray(lifted[b.name])[b.index]))
     move = dynamics.flatten({n: lifted[n] for n, _ in dynamics.layout})
     return Step(move if np.any(move) else None, booleans)
+
+
+def test_once_plateau_expansions_bring_no_better_h_the_search_expands_plateau_batch_states_together(monkeypatch):
+    task = _task(load_problem(str(ROOT / "tests" / "data" / "tight_3x3.rddl")))
+    sizes: list[int] = []
+    stage = Search._stage
+    monkeypatch.setattr(Search, "_stage", lambda self, name, nodes, deadline: sizes.append(len(nodes))
+                        or stage(self, name, nodes, deadline))
+    plan_task(task, None, 0, {"progress": False, "plateau": 10**6})
+    assert set(sizes) == {1}
+    sizes.clear()
+    plan_task(task, None, 0, {"progress": False})
+    # The first expansions descend (one state each); tight_3x3's plateaus then take two at a time.
+    assert sizes[:3] == [1, 1, 1] and 2 in sizes and max(sizes) == 2

@@ -34,6 +34,8 @@ class TampOptions:
     max_expansions: int = _option(3000, integer("search budget in expanded states", 1, 10**7))
     time_limit: float = _option(300.0, real("search budget in seconds", 0.1, 1e6))
     expand_batch: int = _option(1, integer("states expanded together (their proposals share one batch)", 1, 64))
+    plateau: int = _option(3, integer("expansions without a better h after which plateau_batch states are expanded together", 0, 10**7))
+    plateau_batch: int = _option(2, integer("states expanded together on a plateau (1: no wider than off it)", 1, 64))
     retries: int = _option(3, integer("times a state whose move requests found nothing is tried again, with fresh samples", 0, 100))
     variants: bool = _option(True, boolean(
         "once the search comes back to a state, also try moves before the booleans that work without one"))

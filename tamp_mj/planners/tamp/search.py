@@ -138,6 +138,7 @@ class Search:
     sampling missed (`retries` times). JaxPlan's gradient gets a state's requests last,
     from a queue of its own that is served only when the cheap frontier is empty: it is
     paid only where sampling failed, and only when the search has nothing cheaper to do.
+    Once `plateau` expansions have brought no better h, each batch takes `plateau_batch` entries.
     """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
@@ -273,7 +274,10 @@ class Search:
             queue = gradient_queue if use_gradient else frontier
             stage = queue[0][4]
             batch = []
-            while queue and queue[0][4] == stage and len(batch) < self.options.expand_batch:
+            # On a plateau the next best entries are about as promising as the best, and a batch of two costs
+            # about the program calls of one: the search widens there.
+            width = self.options.expand_batch if since_better < self.options.plateau else self.options.plateau_batch
+            while queue and queue[0][4] == stage and len(batch) < width:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
             since_better += len(batch) if stage == EXPAND else 0
