@@ -138,6 +138,7 @@ class Search:
     sampling missed (`retries` times). JaxPlan's gradient gets a state's requests last,
     from a queue of its own that is served only when the cheap frontier is empty: it is
     paid only where sampling failed, and only when the search has nothing cheaper to do.
+    Once `plateau` expansions have brought no better h, each batch takes `plateau_batch` entries.
     """
 
     def __init__(self, task: Task, dynamics: Dynamics, heuristic: Heuristic, proposer: MoveProposer,
@@ -273,7 +274,10 @@ class Search:
             queue = gradient_queue if use_gradient else frontier
             stage = queue[0][4]
             batch = []
-            while queue and queue[0][4] == stage and len(batch) < self.options.expand_batch:
+            # On a plateau the next best entries are about as promising as the best, and a batch of two costs
+            # about the program calls of one: the search widens there.
+            width = self.options.expand_batch if since_better < self.options.plateau else self.options.plateau_batch
+            while queue and queue[0][4] == stage and len(batch) < width:
                 batch.append(heapq.heappop(queue)[-1])
             counts[stage] += len(batch)
             since_better += len(batch) if stage == EXPAND else 0
@@ -377,13 +381,20 @@ class Search:
             if moves == [] or (b is None and stage == EXPAND):
                 node.pending.append(b)
         macro_rows = [(node, proposal, b) for (node, b), moves in zip(requests, proposals) for proposal in moves or ()]
-        if macro_rows:
-            works, nxt, reward = self._macro_rows([(n.state, p.move, b) for n, p, b in macro_rows])
-            for i, (node, proposal, boolean) in enumerate(macro_rows):
-                if works[i]:
-                    steps = [Step(move=proposal.move, origin=proposal.source)]
-                    steps += [Step(booleans=(boolean,))] if boolean is not None else []
-                    found.append((node, steps, state_row(nxt, i), float(reward[i])))
+        # Sampling's proposals come with their outcome (from the batch that judged them); the gradient's are judged here.
+        unjudged = [(n.state, p.move, b) for n, p, b in macro_rows if p.outcome is None]
+        works, nxt, reward = self._macro_rows(unjudged) if unjudged else (None, None, None)
+        row = 0
+        for node, proposal, boolean in macro_rows:
+            if proposal.outcome is None:
+                outcome = (state_row(nxt, row), float(reward[row])) if works[row] else None
+                row += 1
+            else:
+                outcome = proposal.outcome
+            if outcome is not None:
+                steps = [Step(move=proposal.move, origin=proposal.source)]
+                steps += [Step(booleans=(boolean,))] if boolean is not None else []
+                found.append((node, steps, *outcome))
         return self._children(found)
 
     def _children(self, found: list[tuple[Node, list[Step], State, float]],
@@ -423,13 +434,14 @@ class Search:
         asked = [(node.state, b) for _, (node, b) in requests]
         drawn = self.proposer.cold_samples(asked)
         # Snapped variants land a fluent exactly on a landmark (edge to edge with another can).
-        snapped = self.proposer.snapped_samples(asked, drawn)
-        counts = [len(d) + len(s) for d, s in zip(drawn, snapped)]
-        bounds = np.concatenate([[0], np.cumsum(counts)])
-        moves = np.concatenate([m for d, s in zip(drawn, snapped) for m in (d, s)])
-        origins = [o for d, s in zip(drawn, snapped) for o in ["sampling"] * len(d) + ["snapping"] * len(s)]
-        works, nxt, reward = self._macro_rows([(node.state, moves[row], b) for i, (_, (node, b)) in enumerate(requests)
-                                               for row in range(bounds[i], bounds[i + 1])])
+        judged = self.proposer.judged(asked, drawn, [True] * len(asked))
+        k = self.proposer.samples
+        batch_rows = [np.concatenate([np.arange(i * k, (i + 1) * k), snapped]) for i, snapped in enumerate(judged.snapped)]
+        bounds = np.concatenate([[0], np.cumsum([len(r) for r in batch_rows])])
+        order = np.concatenate(batch_rows)
+        moves, works, reward = judged.moves[order], judged.works[order], judged.reward[order]
+        nxt = {n: v[order] for n, v in judged.nxt.items()}
+        origins = [o for d, s in zip(drawn, judged.snapped) for o in ["sampling"] * len(d) + ["snapping"] * len(s)]
         landed = real_entries(self.dynamics, nxt)
         without = real_entries(self.dynamics, alone)
         found, displacements = [], []
