@@ -41,6 +41,14 @@ from tamp_mj.run import main as run_main  # noqa: E402
 from tamp_mj.scene import build_scene  # noqa: E402
 
 
+def previous_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
+    """The previous recorder's renderer: every frame rendered whole and multisampled, without shadows or reflections."""
+    renderer = mujoco.Renderer(model, height, width)
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+    renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+    return renderer
+
+
 class PreviousRecorder:
     """The video recorder as it was before this benchmark's changes (kept here to measure against)."""
 
@@ -53,9 +61,7 @@ class PreviousRecorder:
         self.key_frames = Path(key_frames) if key_frames is not None else None
         if self.key_frames is not None:
             self.key_frames.mkdir(parents=True, exist_ok=True)
-        self.renderer = mujoco.Renderer(scene.model, height, width)
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        self.renderer = previous_renderer(scene.model, width, height)
         self.writer = imageio.get_writer(self.video, fps=fps, codec="libx264", macro_block_size=2, ffmpeg_log_level="error")
         self.frames = 0
         self._panel = draw_state(scene.problem, scene.problem.initial, "start", width, height)
@@ -113,9 +119,7 @@ def keep_states(recorder, every: int) -> list[mujoco.MjData]:
 def overview(kind: str, model: mujoco.MjModel, states: list[mujoco.MjData]) -> list[np.ndarray]:
     """The 3D overview of each state as recorder `kind` renders it."""
     if kind == "previous":
-        renderer = mujoco.Renderer(model, 480, 640)
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
-        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        renderer = previous_renderer(model, 640, 480)
         images = []
         for data in states:
             renderer.update_scene(data, camera="front_three_quarter")

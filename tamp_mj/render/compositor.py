@@ -17,12 +17,17 @@ shown doubled: 2.7 ms a frame for the Jaco's hand view (instance 1, with its flo
 cylinders in two stacks, tamp_mj/render/view.py) instead of 86 to 190 ms at 640 x 480 multisampled."""
 
 
+def check_frame_size(width: int, height: int) -> None:
+    """Raises ValueError unless a view of width x height can be encoded and shrunk for the moving views."""
+    if width % 4 or height % 4:
+        raise ValueError(f"video frames need sizes that are multiples of 4 (H.264, and the moving views at half size), got {width} x {height}")
+
+
 class Compositor:
     """Composes frames of `model`'s states seen by `cameras`, each view width x height, beside a drawing of that size."""
 
     def __init__(self, model: mujoco.MjModel, width: int, height: int, cameras: Sequence[str]) -> None:
-        if width % 4 or height % 4:
-            raise ValueError(f"video frames need sizes that are multiples of 4 (H.264, and the moving views at half size), got {width} x {height}")
+        check_frame_size(width, height)
         plain = copy.deepcopy(model)
         plain.vis.quality.offsamples = 0
         shrunk = (width // MOVING_VIEW_SHRINK, height // MOVING_VIEW_SHRINK)

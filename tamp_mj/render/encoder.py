@@ -14,7 +14,8 @@ from PIL import Image
 # imageio-ffmpeg starts ffmpeg with preexec_fn=os.setpgrp, to keep Ctrl-C from it. A preexec_fn makes
 # subprocess fork and run Python in the child, which can deadlock a process running JAX's threads (JAX
 # warns at each such fork). Without it, subprocess starts ffmpeg by vfork and exec and runs no Python in
-# the child. The renderer process that runs the encoder ignores Ctrl-C, and ffmpeg inherits that.
+# the child. The renderer process that runs the encoder is in a process group of its own, which the
+# terminal's Ctrl-C does not reach, and ffmpeg is in it too.
 os.environ.setdefault("IMAGEIO_FFMPEG_NO_PREVENT_SIGINT", "1")
 
 ENCODER_OPTIONS = ("-preset", "ultrafast", "-threads", "1", "-sws_flags", "neighbor")

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import mujoco
 
+from tamp_mj.render.compositor import check_frame_size
 from tamp_mj.render.panel import StatePanel
 from tamp_mj.render.renderer_process import RendererProcess
 from tamp_mj.render.view import CAMERA, HEIGHT, WIDTH
@@ -36,8 +37,7 @@ class VideoRecorder:
         height: int = HEIGHT,
         cameras: Sequence[str] = CAMERAS,
     ) -> None:
-        if width % 4 or height % 4:
-            raise ValueError(f"video frames need sizes that are multiples of 4 (H.264, and the moving views at half size), got {width} x {height}")
+        check_frame_size(width, height)  # here, before the renderer process starts
         self.scene = scene
         self.frame_period = 1.0 / fps
         self.video = Path(video)
